@@ -1,0 +1,6 @@
+//! epbr: a physically based CPU path tracer for the ePBR material model that writes, beside
+//! every image, the intrinsic buffers X that describe it. See ARCHITECTURE.md.
+
+pub mod bsdf;
+pub mod math;
+pub mod scene;
