@@ -1,47 +1,96 @@
-//! The ePBR BSDF (OWNED BY THE BSDF WORK: this file is a stub that fixes the public API).
+//! The ePBR BSDF (Guo et al. 2025, "ePBR: Extended PBR Materials in Image Synthesis",
+//! <https://arxiv.org/abs/2504.17062>, sections 3.2-3.4), with the thin-surface roughness of
+//! Burley 2015. The contract is `shared/spec/epbr-bsdf.md`; this comment restates it.
 //!
-//! Conventions: local shading frame with n = +z, `wo` points toward the viewer and has
-//! wo.z > 0 (the caller flips the frame), `f` excludes the cosine.
+//! This module depends only on [`crate::math`]: it takes evaluated numbers
+//! ([`BsdfParams`]), never textures or scene types.
+//!
+//! # Conventions (stated once)
+//! - **Local shading frame**, n = +z; all directions are unit vectors in it.
+//! - **`wo` points toward the viewer** and must have wo.z > 0: the surface is thin and
+//!   two-sided, so the caller flips the frame. For wo.z <= 0 or non-finite input,
+//!   [`Bsdf::eval_kernels`] returns zero kernels, [`Bsdf::pdf`] 0 and [`Bsdf::sample`] None.
+//! - **f excludes the cosine** (pbrt's convention). wi.z > 0 is reflection, wi.z < 0
+//!   transmission.
+//! - **Shading-normal policy**: the *geometric* normal decides which side a direction is on;
+//!   a direction whose shading-frame side disagrees with its geometric side contributes zero.
+//!   The BSDF only sees the shading frame, so the integrator enforces this rule (for BSDF
+//!   sampling, light sampling and evaluation alike).
+//! - **`BsdfSample::weight` is `f |cos_i| / pdf`** for a non-delta sample (pdf = the one-sample
+//!   MIS mixture density over the non-delta lobes, per unit solid angle), and
+//!   `f_delta |cos_i| / p_lobe` for a delta sample, whose `pdf` is the discrete probability of
+//!   choosing that lobe. In both cases `weight = combine(kernel_weights)`.
+//! - **Kernels** ([`Kernels`]) are the parts of f independent of a, m, k_s and t, so that
+//!   `f = (1-t)(1-m) a diffuse + k_s (F0 s1 + s2) + t (1 - F0) q` ([`Bsdf::combine`]); the
+//!   intrinsic buffers E, S1, S2, Q are their integrals. `q` is 0 when t = 0 (Q is defined
+//!   only where T > 0); delta lobes have zero kernels in evaluation.
+//!
+//! # Parameters
+//! | field | symbol | range | default | meaning |
+//! |---|---|---|---|---|
+//! | `albedo` | a | [0,1]^3 | - | base colour, linear RGB |
+//! | `roughness` | r | [0,1] | - | perceptual roughness, `alpha = r^2` ([`roughness_to_alpha`]) |
+//! | `metallic` | m | [0,1] | - | forced to 0 when t > 0 |
+//! | `transparency` | t | [0,1] | 0 | thin-surface transmission weight |
+//! | `ior` | eta | >= 1 | 1.5 | gives `F0_eta = ((eta-1)/(eta+1))^2` and [`alpha_t`] |
+//! | `specular` | k_s | [0,1] | 1 | effective weight `lerp(k_s, 1, m)` |
+//!
+//! # The model
+//! - `F(c) = F0 + (1 - F0)(1 - c)^5`, `F0 = lerp(F0_eta, a, m)`.
+//! - GGX `D(h) = alpha^2 / (pi (h.z^2 (alpha^2 - 1) + 1)^2)`; Smith-Schlick
+//!   `G1(w) = |w.z| / (|w.z| (1 - k) + k)`, k = alpha/2, `G = G1(wo) G1(wi)`.
+//! - Diffuse `a / pi`; specular reflection `D(h_r) F(wo.h_r) G / (4 cos_o cos_i)`; thin
+//!   transmission `D_t(h_t) (1 - F(wo.h_t)) G_t / (4 cos_o cos_i)` with the mirrored
+//!   `wi' = (wi.x, wi.y, -wi.z)`, `h_t = normalize(wo + wi')` and
+//!   `alpha_t = max(1e-4, alpha (0.65 eta - 0.35))`.
+//! - Full: `f = (1 - t)(1 - m) f_d + k_s f_s + t f_t` (weights in [`lobes::lobe_weights`],
+//!   the one function to change for an energy-conserving variant).
+//!
+//! # Decisions of the spec
+//! - The paper's Eq. 8 prints F for the transmitted part; we use **(1 - F)**, so a smooth pane
+//!   reflects F and transmits 1 - F.
+//! - **k_s scales the specular reflection only** (not the transmission, not the diffuse),
+//!   through `lerp(k_s, 1, m)`, so metals are unaffected.
+//! - **Smooth limit**: for `alpha < 1e-3` ([`params::SMOOTH_ALPHA`]) both specular lobes are
+//!   Dirac deltas: mirror reflection with weight `k_s F(cos_o)` and straight-through
+//!   transmission along -wo with weight `t (1 - F(cos_o))`. Evaluation of a delta lobe is zero;
+//!   only sampling produces it. A smooth pane with t > 0 lets shadow rays through with
+//!   `t (1 - F(|cos|))` ([`Bsdf::smooth_transmittance`]).
+//! - Thin roughness: Burley's thin-surface factor is applied to alpha (not to r).
+//!
+//! # Sampling
+//! A lobe is chosen with probability proportional to the luminance of `(1-t)(1-m) a`,
+//! `k_s F(cos_o)` and `t (1 - F(cos_o))` ([`lobes::LobeProbabilities`]), optionally mixed with
+//! a floor ([`Bsdf::with_lobe_floor`]). The GGX lobes are sampled by visible normals
+//! (Heitz 2018) whose density uses the exact Smith G1 ([`ggx`]); f keeps Smith-Schlick. A
+//! sampled reflection that falls below the horizon is lost (`sample` returns None), so the
+//! density of the non-delta lobes integrates to their selected probability minus that loss.
+//!
+//! # Energy
+//! The model as printed is not energy conserving: the diffuse lobe is not reduced by 1 - F.
+//! Each lobe alone stays <= 1 (tested), but the full mixture of a white dielectric reflects
+//! more than it receives at grazing angles. Measured worst directional albedo (test
+//! `bsdf_albedo::worst_mixture_albedo`): see the value below.
+//!
+//! MEASURED_ALBEDO_PLACEHOLDER
 
+pub mod diffuse;
+pub mod fresnel;
+pub mod ggx;
+pub mod kernels;
+pub mod lobes;
+pub mod params;
+pub mod specular;
+pub mod transmission;
+
+pub use kernels::Kernels;
+pub use lobes::{LobeProbabilities, LobeWeights};
+pub use params::{BsdfParams, alpha_t, roughness_to_alpha};
+
+use fresnel::{schlick, schlick_weight};
 use glam::{Vec2, Vec3};
 
-/// Evaluated ePBR parameters at one shading point (after textures).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BsdfParams {
-    pub albedo: Vec3,
-    pub roughness: f32,
-    pub metallic: f32,
-    pub transparency: f32,
-    pub ior: f32,
-    pub specular: f32,
-}
-
-impl BsdfParams {
-    /// Clamp to the valid ranges and apply the rule t > 0 => m = 0.
-    pub fn new(albedo: Vec3, roughness: f32, metallic: f32, transparency: f32, ior: f32, specular: f32) -> Self {
-        let c = |x: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
-        let t = c(transparency);
-        let m = if t > 0.0 { 0.0 } else { c(metallic) };
-        BsdfParams {
-            albedo: Vec3::new(c(albedo.x), c(albedo.y), c(albedo.z)),
-            roughness: c(roughness),
-            metallic: m,
-            transparency: t,
-            ior: if ior.is_finite() && ior >= 1.0 { ior } else { 1.5 },
-            specular: c(specular),
-        }
-    }
-}
-
-/// Lobe kernels: the parts of f that do not depend on albedo, metallic or k_s.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Kernels {
-    pub diffuse: f32,
-    pub s1: f32,
-    pub s2: f32,
-    pub q: f32,
-}
-
+/// The lobe a sample came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Lobe {
     Diffuse,
@@ -49,53 +98,212 @@ pub enum Lobe {
     Transmission,
 }
 
+/// A sampled direction and its weights (see the module docs for the measure).
 #[derive(Clone, Copy, Debug)]
 pub struct BsdfSample {
+    /// Sampled direction, local frame.
     pub wi: Vec3,
+    /// Mixture density per unit solid angle (non-delta), or the lobe's discrete selection
+    /// probability (delta).
     pub pdf: f32,
+    /// True for a mirror or straight-through sample of a smooth surface.
     pub delta: bool,
+    /// The lobe that produced the direction.
     pub lobe: Lobe,
+    /// All four kernels at wi times |wi.z| / pdf (non-delta), or the delta coefficients over
+    /// the selection probability.
     pub kernel_weights: Kernels,
+    /// `combine(kernel_weights)` = f |cos| / pdf.
     pub weight: Vec3,
 }
 
+/// The ePBR BSDF at one shading point.
 #[derive(Clone, Copy, Debug)]
 pub struct Bsdf {
     pub params: BsdfParams,
+    weights: LobeWeights,
+    alpha: f32,
+    alpha_t: f32,
+    floor: f32,
 }
 
 impl Bsdf {
     pub fn new(params: &BsdfParams) -> Self {
-        Bsdf { params: *params }
+        let alpha = roughness_to_alpha(params.roughness);
+        Bsdf {
+            params: *params,
+            weights: lobes::lobe_weights(params),
+            alpha,
+            alpha_t: alpha_t(alpha, params.ior),
+            floor: 0.0,
+        }
     }
-    pub fn with_lobe_floor(self, _floor: f32) -> Self {
-        todo!()
+
+    /// Give the diffuse and specular lobes (and the transmission lobe where t > 0) at least
+    /// this selection probability, e.g. at the camera ray's first hit so that every intrinsic
+    /// buffer is estimated even where its lobe weight is 0. Clamped to [0, 1/number of lobes].
+    pub fn with_lobe_floor(self, floor: f32) -> Self {
+        Bsdf { floor, ..self }
     }
+
+    /// `F0 = lerp(F0_eta, a, m)`.
     pub fn f0(&self) -> Vec3 {
-        todo!()
+        self.weights.f0
     }
-    pub fn eval_kernels(&self, _wo: Vec3, _wi: Vec3) -> Kernels {
-        todo!()
+
+    /// GGX width of the reflection lobe.
+    pub fn alpha(&self) -> f32 {
+        self.alpha
     }
-    pub fn combine(&self, _k: &Kernels) -> Vec3 {
-        todo!()
+
+    /// GGX width of the thin transmission lobe.
+    pub fn alpha_t(&self) -> f32 {
+        self.alpha_t
     }
+
+    /// The lobe weights that [`Bsdf::combine`] applies.
+    pub fn lobe_weights(&self) -> &LobeWeights {
+        &self.weights
+    }
+
+    /// Selection probabilities in use for this `wo` (floor included).
+    pub fn lobe_probabilities(&self, wo: Vec3) -> LobeProbabilities {
+        LobeProbabilities::new(&self.weights, wo.z, self.floor)
+    }
+
+    /// Specular lobes are Dirac deltas (alpha < 1e-3).
+    pub fn is_smooth(&self) -> bool {
+        self.alpha < params::SMOOTH_ALPHA
+    }
+
+    fn valid_wo(wo: Vec3) -> bool {
+        wo.z > 0.0 && wo.is_finite()
+    }
+
+    /// The kernels at (wo, wi), cosine excluded; zero for delta lobes and invalid input.
+    pub fn eval_kernels(&self, wo: Vec3, wi: Vec3) -> Kernels {
+        if !Self::valid_wo(wo) || !wi.is_finite() {
+            return Kernels::default();
+        }
+        let mut k = Kernels::default();
+        if wi.z > 0.0 {
+            k.diffuse = diffuse::kernel(wi);
+            if !self.is_smooth() {
+                (k.s1, k.s2) = specular::kernels(self.alpha, wo, wi);
+            }
+        } else if wi.z < 0.0 && !self.is_smooth() && self.params.transparency > 0.0 {
+            k.q = transmission::kernel(self.alpha_t, wo, wi);
+        }
+        k
+    }
+
+    /// `(1-t)(1-m) a k.diffuse + k_s_eff (F0 k.s1 + k.s2) + t (1 - F0) k.q`.
+    pub fn combine(&self, k: &Kernels) -> Vec3 {
+        self.weights.combine(k)
+    }
+
+    /// f(wo, wi), cosine excluded.
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         self.combine(&self.eval_kernels(wo, wi))
     }
-    pub fn pdf(&self, _wo: Vec3, _wi: Vec3) -> f32 {
-        todo!()
+
+    /// One-sample MIS mixture density of [`Bsdf::sample`] per unit solid angle over the
+    /// non-delta lobes, with the selection probabilities in use (floor included).
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        if !Self::valid_wo(wo) || !wi.is_finite() {
+            return 0.0;
+        }
+        let p = self.lobe_probabilities(wo);
+        let smooth = self.is_smooth();
+        if wi.z > 0.0 {
+            let mut pdf = p.diffuse * diffuse::pdf(wi);
+            if !smooth && p.specular > 0.0 {
+                pdf += p.specular * specular::pdf(self.alpha, wo, wi);
+            }
+            pdf
+        } else if wi.z < 0.0 && !smooth && p.transmission > 0.0 {
+            p.transmission * transmission::pdf(self.alpha_t, wo, wi)
+        } else {
+            0.0
+        }
     }
-    pub fn sample(&self, _wo: Vec3, _u_lobe: f32, _u: Vec2) -> Option<BsdfSample> {
-        todo!()
+
+    /// Sample a direction from uniform numbers: `u_lobe` chooses the lobe, `u` the direction.
+    /// None when the sample does not exist (invalid wo, or a microfacet reflection below the
+    /// horizon).
+    pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
+        if !Self::valid_wo(wo) {
+            return None;
+        }
+        let p = self.lobe_probabilities(wo);
+        let lobe = choose_lobe(&p, u_lobe);
+        let smooth = self.is_smooth();
+
+        // Delta lobes: discrete probability, coefficients split like the kernels.
+        if smooth && lobe != Lobe::Diffuse {
+            let w = schlick_weight(wo.z);
+            let (wi, pdf, kernels) = match lobe {
+                Lobe::Specular => {
+                    let k = Kernels { s1: 1.0 - w, s2: w, ..Kernels::default() };
+                    (Vec3::new(-wo.x, -wo.y, wo.z), p.specular, k)
+                }
+                _ => (-wo, p.transmission, Kernels { q: 1.0 - w, ..Kernels::default() }),
+            };
+            if !(pdf > 0.0) {
+                return None;
+            }
+            let kernel_weights = kernels.scaled(1.0 / pdf);
+            let weight = self.combine(&kernel_weights);
+            return Some(BsdfSample { wi, pdf, delta: true, lobe, kernel_weights, weight });
+        }
+
+        // Non-delta lobes: draw from the chosen lobe, weight with the mixture density.
+        let wi = match lobe {
+            Lobe::Diffuse => diffuse::sample(u),
+            Lobe::Specular => specular::sample(self.alpha, wo, u)?,
+            Lobe::Transmission => transmission::sample(self.alpha_t, wo, u)?,
+        };
+        let pdf = self.pdf(wo, wi);
+        if !(pdf > 0.0) || !pdf.is_finite() {
+            return None;
+        }
+        let kernel_weights = self.eval_kernels(wo, wi).scaled(wi.z.abs() / pdf);
+        if !kernel_weights.is_finite() {
+            return None;
+        }
+        let weight = self.combine(&kernel_weights);
+        Some(BsdfSample { wi, pdf, delta: false, lobe, kernel_weights, weight })
     }
-    pub fn is_smooth(&self) -> bool {
-        todo!()
+
+    /// For a smooth surface with t > 0, the fraction `t (1 - F(|cos|))` of radiance a shadow
+    /// ray carries straight through it (F with F0_eta, since m = 0 when t > 0). None when the
+    /// surface blocks shadow rays (rough, or opaque).
+    pub fn smooth_transmittance(&self, cos: f32) -> Option<Vec3> {
+        if !self.is_smooth() || !(self.params.transparency > 0.0) {
+            return None;
+        }
+        let f = schlick(self.weights.f0, cos.abs().min(1.0));
+        Some(self.weights.transmission * (Vec3::ONE - f))
     }
-    pub fn smooth_transmittance(&self, _cos: f32) -> Option<Vec3> {
-        todo!()
+
+    /// Selection probability of the delta transmission lobe for this wo (floor included; |wo.z|
+    /// is used, so either side of a thin pane gives the same number). 0 when the surface has
+    /// no delta transmission lobe (rough, or t = 0).
+    pub fn transmission_probability(&self, wo: Vec3) -> f32 {
+        if !self.is_smooth() || !(self.params.transparency > 0.0) {
+            return 0.0;
+        }
+        LobeProbabilities::new(&self.weights, wo.z.abs(), self.floor).transmission
     }
-    pub fn transmission_probability(&self, _wo: Vec3) -> f32 {
-        todo!()
+}
+
+/// The lobe selected by `u` in [0,1); rounding never selects a lobe of probability zero.
+fn choose_lobe(p: &LobeProbabilities, u: f32) -> Lobe {
+    if u < p.diffuse || (p.specular <= 0.0 && p.transmission <= 0.0) {
+        Lobe::Diffuse
+    } else if u < p.diffuse + p.specular || p.transmission <= 0.0 {
+        Lobe::Specular
+    } else {
+        Lobe::Transmission
     }
 }

@@ -1,0 +1,86 @@
+//! The lobe weights of `f = (1 - t)(1 - m) a f_d + k_s f_s + t f_t`, kept in this one place
+//! (spec: an energy-conserving variant, e.g. diffuse scaled by 1 - F, changes only this file),
+//! and the lobe-selection probabilities derived from them.
+
+use super::fresnel::{f0_from_ior, schlick};
+use super::kernels::Kernels;
+use super::params::BsdfParams;
+use crate::math::{lerp, luminance};
+use glam::Vec3;
+
+/// Lower bound of the Fresnel factor used in the selection estimates, so that a lobe with a
+/// nonzero weight never gets probability zero (F(cos_o) is 0 at normal incidence for eta = 1,
+/// 1 - F(cos_o) underflows at the horizon).
+const MIN_FRESNEL_ESTIMATE: f32 = 0.01;
+
+/// The factors that multiply the kernels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LobeWeights {
+    /// `(1 - t)(1 - m) a`, multiplies the diffuse kernel.
+    pub diffuse: Vec3,
+    /// Effective specular weight `lerp(k_s, 1, m)`, multiplies `F0 S1 + S2`.
+    pub specular: f32,
+    /// t, multiplies `(1 - F0) Q`.
+    pub transmission: f32,
+    /// `F0 = lerp(F0_eta, a, m)` per channel.
+    pub f0: Vec3,
+}
+
+/// Lobe weights of a parameter set (the only place they are defined).
+pub fn lobe_weights(p: &BsdfParams) -> LobeWeights {
+    let (t, m) = (p.transparency, p.metallic);
+    LobeWeights {
+        diffuse: (1.0 - t) * (1.0 - m) * p.albedo,
+        specular: lerp(p.specular, 1.0, m),
+        transmission: t,
+        f0: Vec3::splat(f0_from_ior(p.ior)).lerp(p.albedo, m),
+    }
+}
+
+impl LobeWeights {
+    /// `f` (or `f cos / pdf`) from kernels (or kernel weights).
+    #[inline]
+    pub fn combine(&self, k: &Kernels) -> Vec3 {
+        self.diffuse * k.diffuse
+            + self.specular * (self.f0 * k.s1 + Vec3::splat(k.s2))
+            + self.transmission * (Vec3::ONE - self.f0) * k.q
+    }
+}
+
+/// Selection probabilities of the three lobes (they sum to 1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LobeProbabilities {
+    pub diffuse: f32,
+    pub specular: f32,
+    pub transmission: f32,
+}
+
+impl LobeProbabilities {
+    /// Probabilities proportional to the luminance of each lobe's weight at `cos_o`:
+    /// `(1-t)(1-m) a`, `k_s F(cos_o)` and `t (1 - F(cos_o))`, then mixed with a uniform choice
+    /// so that each eligible lobe (diffuse and specular always, transmission where t > 0) has
+    /// at least `floor`: `p = floor + (1 - n floor) p_estimate`, floor clamped to [0, 1/n].
+    /// If every estimate is zero the eligible lobes are chosen uniformly.
+    pub fn new(w: &LobeWeights, cos_o: f32, floor: f32) -> Self {
+        let fresnel = luminance(schlick(w.f0, cos_o.clamp(0.0, 1.0)));
+        let est_d = luminance(w.diffuse).max(0.0);
+        let est_s = w.specular * fresnel.max(MIN_FRESNEL_ESTIMATE);
+        let est_t = w.transmission * (1.0 - fresnel).max(MIN_FRESNEL_ESTIMATE);
+        let has_t = w.transmission > 0.0;
+        let n = if has_t { 3.0 } else { 2.0 };
+        let floor = if floor.is_finite() { floor.clamp(0.0, 1.0 / n) } else { 0.0 };
+
+        let sum = est_d + est_s + est_t;
+        let (d, s, t) = if sum > 0.0 {
+            (est_d / sum, est_s / sum, est_t / sum)
+        } else {
+            (1.0 / n, 1.0 / n, if has_t { 1.0 / n } else { 0.0 })
+        };
+        let scale = 1.0 - n * floor;
+        LobeProbabilities {
+            diffuse: floor + scale * d,
+            specular: floor + scale * s,
+            transmission: if has_t { floor + scale * t } else { 0.0 },
+        }
+    }
+}
