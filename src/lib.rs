@@ -1,6 +1,8 @@
 //! epbr: a physically based CPU path tracer for the ePBR material model that writes, beside
 //! every image, the intrinsic buffers X that describe it. See ARCHITECTURE.md.
 
+pub mod accel;
 pub mod bsdf;
 pub mod math;
+pub mod render;
 pub mod scene;

@@ -5,6 +5,7 @@
 //! (BSDFs, scenes, integrators, the compositor) may use it.
 
 pub mod color;
+pub mod distribution;
 pub mod frame;
 pub mod sampler;
 pub mod warp;

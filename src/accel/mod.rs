@@ -1,0 +1,98 @@
+//! Ray-triangle acceleration behind one small interface.
+//!
+//! The integrator only sees [`Accel`]: build it from world-space triangles, then ask for the
+//! closest hit along a ray segment, with a filter that may reject a candidate hit (alpha
+//! cut-outs, skipping one primitive). Backends are a closed set, so they are an enum:
+//! obvhs's compressed wide BVH (CWBVH) is the default. This module knows nothing of
+//! materials or scenes.
+
+mod bvh;
+mod triangle;
+
+pub use triangle::{Hit, Triangle};
+
+use glam::Vec3;
+
+/// A ray segment: points `origin + t dir` for `t` in `[0, tmax)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Ray {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub tmax: f32,
+}
+
+impl Ray {
+    #[inline]
+    pub fn new(origin: Vec3, dir: Vec3, tmax: f32) -> Self {
+        debug_assert!(origin.is_finite() && dir.is_finite());
+        Ray { origin, dir, tmax }
+    }
+}
+
+/// The acceleration backends (a closed set).
+pub enum Accel {
+    Bvh(bvh::CwBvhBackend),
+}
+
+/// Which backend to build.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    #[default]
+    Bvh,
+}
+
+impl Accel {
+    pub fn build(backend: Backend, triangles: &[Triangle]) -> Self {
+        match backend {
+            Backend::Bvh => Accel::Bvh(bvh::CwBvhBackend::build(triangles)),
+        }
+    }
+
+    /// Closest hit in `[0, ray.tmax)` that `accept(prim, b1, b2)` accepts (barycentrics of
+    /// vertices 1 and 2). Primitive ids are the indices of the build's triangle slice.
+    #[inline]
+    pub fn intersect<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, accept: F) -> Option<Hit> {
+        match self {
+            Accel::Bvh(b) => b.intersect(ray, accept),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad(z: f32) -> [Triangle; 2] {
+        let a = Vec3::new(-1.0, -1.0, z);
+        let b = Vec3::new(1.0, -1.0, z);
+        let c = Vec3::new(1.0, 1.0, z);
+        let d = Vec3::new(-1.0, 1.0, z);
+        [Triangle::new(a, b, c), Triangle::new(a, c, d)]
+    }
+
+    #[test]
+    fn closest_hit_and_filter() {
+        let mut tris = quad(-1.0).to_vec();
+        tris.extend(quad(-2.0));
+        let accel = Accel::build(Backend::Bvh, &tris);
+        let ray = Ray::new(Vec3::new(0.2, 0.1, 0.0), -Vec3::Z, f32::INFINITY);
+        let h = accel.intersect(&ray, |_, _, _| true).unwrap();
+        assert!((h.t - 1.0).abs() < 1e-6 && h.prim < 2);
+        let h2 = accel.intersect(&ray, |p, _, _| p >= 2).unwrap();
+        assert!((h2.t - 2.0).abs() < 1e-6 && h2.prim >= 2);
+        let short = Ray::new(ray.origin, ray.dir, 0.5);
+        assert!(accel.intersect(&short, |_, _, _| true).is_none());
+        let p = ray.origin + ray.dir * h.t;
+        let t = tris[h.prim as usize];
+        let q = t.v0 * (1.0 - h.b1 - h.b2) + t.v1 * h.b1 + t.v2 * h.b2;
+        assert!((p - q).length() < 1e-5);
+    }
+
+    #[test]
+    fn empty_scene_misses() {
+        let accel = Accel::build(Backend::Bvh, &[]);
+        let ray = Ray::new(Vec3::ZERO, Vec3::X, f32::INFINITY);
+        assert!(accel.intersect(&ray, |_, _, _| true).is_none());
+    }
+}

@@ -1,0 +1,132 @@
+//! Per-pixel accumulation in f64 of the beauty, its second moment and the intrinsic
+//! buffers, and their normalisation into images.
+//!
+//! Surface buffers are averaged over the samples that hit geometry; `alpha` is the fraction
+//! that did; a pixel no sample hit takes the miss values (D = +inf, Le = the environment,
+//! everything else 0). Non-finite samples are dropped from every buffer at once.
+
+use crate::render::buffers::{NX, SampleRecord, off};
+
+#[derive(Clone, Copy, Debug)]
+#[repr(C)]
+pub struct PixelAccum {
+    pub n: u32,
+    pub hits: u32,
+    pub dropped: u32,
+    pub sum: [f64; 3],
+    pub sq: [f64; 3],
+    pub miss_le: [f64; 3],
+    pub x: [f64; NX],
+}
+
+impl Default for PixelAccum {
+    fn default() -> Self {
+        PixelAccum { n: 0, hits: 0, dropped: 0, sum: [0.0; 3], sq: [0.0; 3], miss_le: [0.0; 3], x: [0.0; NX] }
+    }
+}
+
+impl PixelAccum {
+    /// Add one sample; returns false (and counts it) if it was dropped as non-finite.
+    #[inline]
+    pub fn add(&mut self, r: &SampleRecord) -> bool {
+        if !r.is_finite() {
+            self.dropped += 1;
+            return false;
+        }
+        self.n += 1;
+        for c in 0..3 {
+            let v = r.beauty[c] as f64;
+            self.sum[c] += v;
+            self.sq[c] += v * v;
+        }
+        if r.hit {
+            self.hits += 1;
+            for (a, v) in self.x.iter_mut().zip(r.x.to_array()) {
+                *a += v as f64;
+            }
+        } else {
+            for c in 0..3 {
+                self.miss_le[c] += r.miss_le[c] as f64;
+            }
+        }
+        true
+    }
+
+    pub fn mean(&self) -> [f32; 3] {
+        let n = self.n.max(1) as f64;
+        self.sum.map(|s| (s / n) as f32)
+    }
+
+    /// Variance of the pixel's mean estimate.
+    pub fn var_of_mean(&self) -> [f32; 3] {
+        if self.n < 2 {
+            return [0.0; 3];
+        }
+        let n = self.n as f64;
+        let mut v = [0.0; 3];
+        for c in 0..3 {
+            let m = self.sum[c] / n;
+            let s2 = ((self.sq[c] / n - m * m) * n / (n - 1.0)).max(0.0);
+            v[c] = (s2 / n) as f32;
+        }
+        v
+    }
+
+    /// The normalised surface record (see the module docs for misses).
+    pub fn x_mean(&self) -> [f32; NX] {
+        let mut out = [0.0f32; NX];
+        if self.hits == 0 {
+            out[off::D] = f32::INFINITY;
+            out[off::DIST] = f32::INFINITY;
+            let n = self.n.max(1) as f64;
+            for c in 0..3 {
+                out[off::LE + c] = (self.miss_le[c] / n) as f32;
+            }
+            return out;
+        }
+        let h = self.hits as f64;
+        for (o, s) in out.iter_mut().zip(self.x.iter()) {
+            *o = (s / h) as f32;
+        }
+        for o in [off::N, off::NW] {
+            let v = glam::Vec3::from_slice(&out[o..o + 3]).normalize_or_zero();
+            out[o..o + 3].copy_from_slice(&v.to_array());
+        }
+        out
+    }
+
+    pub fn alpha(&self) -> f32 {
+        if self.n == 0 { 0.0 } else { self.hits as f32 / self.n as f32 }
+    }
+}
+
+/// The accumulators of one view.
+#[derive(Clone, Debug)]
+pub struct Film {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<PixelAccum>,
+    /// Object and material ids (+1; 0 = nothing) of the pixel centre's first hit.
+    pub object_id: Vec<u32>,
+    pub material_id: Vec<u32>,
+    /// Samples per pixel accumulated so far (every pixel has the same count).
+    pub spp_done: u32,
+}
+
+impl Film {
+    pub fn new(width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
+        Film {
+            width,
+            height,
+            pixels: vec![PixelAccum::default(); n],
+            object_id: vec![0; n],
+            material_id: vec![0; n],
+            spp_done: 0,
+        }
+    }
+
+    pub fn dropped(&self) -> u64 {
+        self.pixels.iter().map(|p| p.dropped as u64).sum()
+    }
+}

@@ -1,0 +1,76 @@
+//! Importance sampling of the environment: by texel luminance times sin(theta) for maps,
+//! uniformly over the sphere for a constant colour.
+
+use crate::math::distribution::Distribution2D;
+use crate::math::{luminance, warp};
+use crate::scene::environment::{Environment, EnvironmentKind};
+use glam::{Vec2, Vec3};
+use std::f32::consts::PI;
+
+pub struct EnvSampler {
+    env: Environment,
+    dist: Option<Distribution2D>,
+    mean_luminance: f32,
+}
+
+impl EnvSampler {
+    /// `None` for an environment that emits nothing.
+    pub fn new(env: &Environment) -> Option<Self> {
+        match &env.kind {
+            EnvironmentKind::Constant(c) => {
+                let l = luminance(*c * env.scale);
+                (l > 0.0).then(|| EnvSampler { env: env.clone(), dist: None, mean_luminance: l })
+            }
+            EnvironmentKind::Map { width, height, texels } => {
+                let (w, h) = (*width as usize, *height as usize);
+                let mut weights = Vec::with_capacity(w * h);
+                let mut sum = 0.0f64;
+                for y in 0..h {
+                    let s = (PI * (y as f32 + 0.5) / h as f32).sin();
+                    for x in 0..w {
+                        let l = luminance(texels[y * w + x]).max(0.0);
+                        sum += (l * s) as f64;
+                        weights.push(l * s);
+                    }
+                }
+                // Mean radiance over the sphere: sum l sin dtheta dphi / (4 pi).
+                let mean = (sum * (PI as f64 / h as f64) * (2.0 * PI as f64 / w as f64) / (4.0 * PI as f64)) as f32 * env.scale;
+                (mean > 0.0).then(|| EnvSampler { env: env.clone(), dist: Some(Distribution2D::new(&weights, w, h)), mean_luminance: mean })
+            }
+        }
+    }
+
+    pub fn mean_luminance(&self) -> f32 {
+        self.mean_luminance
+    }
+
+    pub fn radiance(&self, dir: Vec3) -> Vec3 {
+        self.env.radiance(dir)
+    }
+
+    /// Direction and solid-angle density.
+    pub fn sample(&self, u: Vec2) -> Option<(Vec3, f32)> {
+        match &self.dist {
+            None => Some((warp::square_to_uniform_sphere(u), warp::uniform_sphere_pdf())),
+            Some(d) => {
+                let (uv, pdf_uv) = d.sample(u);
+                let sin_t = (PI * uv.y).sin();
+                if !(sin_t > 0.0) || !(pdf_uv > 0.0) {
+                    return None;
+                }
+                Some((self.env.uv_to_direction(uv.x, uv.y), pdf_uv / (2.0 * PI * PI * sin_t)))
+            }
+        }
+    }
+
+    pub fn pdf(&self, dir: Vec3) -> f32 {
+        match &self.dist {
+            None => warp::uniform_sphere_pdf(),
+            Some(d) => {
+                let (u, v) = self.env.direction_to_uv(dir);
+                let sin_t = (PI * v).sin();
+                if sin_t <= 0.0 { 0.0 } else { d.pdf(Vec2::new(u, v)) / (2.0 * PI * PI * sin_t) }
+            }
+        }
+    }
+}

@@ -1,0 +1,128 @@
+//! Rendering: the scene prepared for tracing (`world`), surfaces and the shading-normal
+//! policy (`surface`), lights (`lights`), shadow rays through panes (`shadow`), the path
+//! tracer with its first-hit buffers (`path`), the naive cross-check (`naive`), cameras,
+//! film accumulation and the pass loop that drives them (this file).
+//!
+//! Depends on `math`, `bsdf`, `scene` and `accel`; knows no file format (outputs are
+//! written by `crate::output`).
+
+pub mod buffers;
+pub mod camera;
+pub mod film;
+pub mod lights;
+pub mod naive;
+pub mod path;
+pub mod shadow;
+pub mod surface;
+pub mod world;
+
+use crate::math::sampler::Sampler;
+use camera::RayGen;
+use film::Film;
+use path::PathSettings;
+use rayon::prelude::*;
+use world::World;
+
+/// Which integrator to run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// Path tracing with light sampling and MIS (the default).
+    #[default]
+    Path,
+    /// BSDF sampling only (a cross-check; cannot find point or directional lights).
+    Naive,
+}
+
+/// Everything that decides the pixels of a render (written into each output's metadata).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RenderSettings {
+    pub spp: u32,
+    pub max_depth: u32,
+    pub rr_depth: u32,
+    pub seed: u32,
+    pub width: u32,
+    pub height: u32,
+    pub integrator: Integrator,
+    /// Every sample of a pixel uses the ray through the pixel centre.
+    pub pixel_center: bool,
+    /// Estimate the intrinsic buffers (first-hit lobe floor, B paths).
+    pub want_x: bool,
+    pub lobe_floor: f32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            spp: 64,
+            max_depth: 64,
+            rr_depth: 5,
+            seed: 0,
+            width: 640,
+            height: 480,
+            integrator: Integrator::Path,
+            pixel_center: false,
+            want_x: true,
+            lobe_floor: 0.1,
+        }
+    }
+}
+
+impl RenderSettings {
+    fn path_settings(&self) -> PathSettings {
+        PathSettings { max_depth: self.max_depth.max(1), rr_depth: self.rr_depth, lobe_floor: self.lobe_floor }
+    }
+}
+
+/// Salt of the independent stream used by the B (background) paths.
+const B_STREAM: u32 = 0xB0B0_1234;
+
+/// Accumulate samples `[s0, s1)` of every pixel into `film`; `progress(rows_done)` is called
+/// as rows finish (from worker threads).
+pub fn render_pass(world: &World, rays: &RayGen, settings: &RenderSettings, film: &mut Film, s0: u32, s1: u32, progress: &(dyn Fn(u64) + Sync)) {
+    let ps = settings.path_settings();
+    let w = film.width as usize;
+    film.pixels.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        for (x, acc) in row.iter_mut().enumerate() {
+            let pixel = (y * w + x) as u32;
+            for s in s0..s1 {
+                let mut sampler = Sampler::new(settings.seed, pixel, s);
+                let j = sampler.next_2d();
+                let (ox, oy) = if settings.pixel_center { (0.5, 0.5) } else { (j.x, j.y) };
+                let ray = rays.ray(x as f32 + ox, y as f32 + oy);
+                let rec = match settings.integrator {
+                    Integrator::Path => {
+                        let mut bs = Sampler::new(settings.seed ^ B_STREAM, pixel, s);
+                        path::camera_sample(world, &ps, ray, &rays.camera_from_world, settings.want_x, &mut sampler, &mut bs)
+                    }
+                    Integrator::Naive => buffers::SampleRecord {
+                        beauty: naive::radiance(world, &ps, ray, &mut sampler),
+                        ..Default::default()
+                    },
+                };
+                acc.add(&rec);
+            }
+        }
+        progress(1);
+    });
+    film.spp_done = s1;
+}
+
+/// Object and material ids of the first hit through each pixel centre.
+pub fn render_ids(world: &World, rays: &RayGen, film: &mut Film) {
+    let w = film.width as usize;
+    let ids: Vec<(u32, u32)> = (0..film.pixels.len())
+        .into_par_iter()
+        .map(|i| {
+            let ray = rays.ray((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
+            match world.intersect(&ray, u32::MAX) {
+                Some(h) => {
+                    let pr = world.prims[h.prim as usize];
+                    (pr.mesh + 1, world.scene.meshes[pr.mesh as usize].material + 1)
+                }
+                None => (0, 0),
+            }
+        })
+        .collect();
+    (film.object_id, film.material_id) = ids.into_iter().unzip();
+}

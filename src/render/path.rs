@@ -1,0 +1,227 @@
+//! The path tracer: next-event estimation and BSDF sampling combined with multiple
+//! importance sampling (power heuristic), Russian roulette, and the first-hit estimates of
+//! the light buffers made from the same paths as the image.
+//!
+//! Depth follows Mitsuba: `max_depth` counts path segments including the camera ray
+//! (1 = emitters only, 2 = direct light). Crossing a smooth thin pane by its delta
+//! transmission is not a bounce, for sampled paths and shadow rays alike; at most
+//! [`MAX_PANE_CROSSINGS`] in a row.
+//!
+//! MIS through panes: a BSDF-sampled path that crosses smooth panes and then finds a light
+//! is weighted with the density at the last non-delta vertex times the crossed panes'
+//! transmission-lobe probabilities, against the light density from that vertex: the same
+//! pair of numbers the shadow ray uses (see `shadow.rs`). After a delta reflection, or from
+//! the camera through panes, a light found has weight 1.
+
+use crate::accel::Ray;
+use crate::bsdf::{Kernels, Lobe};
+use crate::math::sampler::Sampler;
+use crate::render::buffers::{SampleRecord, XSample};
+use crate::render::lights::power_heuristic;
+use crate::render::shadow::{MAX_PANE_CROSSINGS, transmittance};
+use crate::render::surface::{Shading, offset_origin};
+use crate::render::world::World;
+use glam::Vec3;
+
+/// Settings of the path tracer.
+#[derive(Clone, Copy, Debug)]
+pub struct PathSettings {
+    pub max_depth: u32,
+    /// Russian roulette starts at this depth.
+    pub rr_depth: u32,
+    /// Floor on the first hit's lobe-selection probabilities (for the light buffers).
+    pub lobe_floor: f32,
+}
+
+/// What the path remembers of its last scattering event, for MIS.
+#[derive(Clone, Copy, Debug)]
+pub enum Prev {
+    /// The camera (possibly through panes): lights found have weight 1.
+    Camera,
+    /// A delta reflection: no light sample could have produced what follows.
+    Delta,
+    /// A non-delta vertex at `p`, whose BSDF density for this direction (times the
+    /// transmission-lobe probabilities of the panes crossed since) is `pdf`.
+    Vertex { p: Vec3, pdf: f32 },
+}
+
+/// Next-event estimation at `sh`: the kernels at the light direction and the factor that
+/// multiplies them (radiance x transmittance x MIS weight x cos / pdf).
+fn direct(world: &World, sh: &Shading, wo: Vec3, sampler: &mut Sampler) -> Option<(Kernels, Vec3)> {
+    let u_sel = sampler.next_1d();
+    let u = sampler.next_2d();
+    let ls = world.lights.sample(&world.triangles, sh.hit.p, u_sel, u)?;
+    let k = sh.eval_kernels(wo, ls.wi);
+    if k == Kernels::default() {
+        return None;
+    }
+    let origin = sh.spawn(ls.wi);
+    let (value, dist, light_prim) = match ls.point {
+        Some(lp) => {
+            let le = world.emission_toward(lp.prim, lp.b, -ls.wi);
+            if le == Vec3::ZERO {
+                return None;
+            }
+            let target = offset_origin(lp.p, lp.n, -ls.wi);
+            (le, (target - origin).length(), lp.prim)
+        }
+        None => (ls.value, ls.dist, u32::MAX),
+    };
+    let tr = transmittance(world, origin, ls.wi, dist, sh.hit.prim, light_prim)?;
+    let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, sh.pdf(wo, ls.wi) * tr.lobe_prob) };
+    let c = value * tr.value * (w * sh.abs_cos(ls.wi) / ls.pdf);
+    c.is_finite().then_some((k, c))
+}
+
+/// Emission found by a ray from `prev`, MIS-weighted.
+#[inline]
+fn emission_weight(world: &World, sh: &Shading, prev: Prev) -> f32 {
+    match prev {
+        Prev::Camera | Prev::Delta => 1.0,
+        Prev::Vertex { p, pdf } => {
+            let tri = &world.triangles[sh.hit.prim as usize];
+            power_heuristic(pdf, world.lights.pdf_triangle(sh.hit.prim, tri, p, sh.hit.p))
+        }
+    }
+}
+
+/// Radiance arriving along `ray` (segment number `depth`), estimated by a path.
+pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, mut skip: u32, mut depth: u32, mut prev: Prev, sampler: &mut Sampler) -> Vec3 {
+    let mut l = Vec3::ZERO;
+    let mut beta = Vec3::ONE;
+    let mut crossings = 0;
+    loop {
+        let Some(hit) = world.intersect_surface(&ray, skip) else {
+            l += beta
+                * match prev {
+                    Prev::Camera | Prev::Delta => world.lights.escaped_radiance(ray.dir),
+                    Prev::Vertex { pdf, .. } => world.lights.escaped_radiance_mis(ray.dir, pdf),
+                };
+            break;
+        };
+        let wo = -ray.dir;
+        let sh = Shading::new(world, &hit, wo);
+        if sh.le != Vec3::ZERO {
+            l += beta * sh.le * emission_weight(world, &sh, prev);
+        }
+        if sh.absorbing || depth >= s.max_depth {
+            break;
+        }
+        // Light sampling.
+        if !world.lights.is_empty() {
+            if let Some((k, c)) = direct(world, &sh, wo, sampler) {
+                l += beta * sh.bsdf.combine(&k) * c;
+            }
+        } else {
+            sampler.next_1d();
+            sampler.next_2d();
+        }
+        // BSDF sampling.
+        let u_lobe = sampler.next_1d();
+        let u = sampler.next_2d();
+        let u_rr = sampler.next_1d();
+        let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else { break };
+        beta *= bs.weight;
+        if bs.delta && bs.lobe == Lobe::Transmission {
+            crossings += 1;
+            if crossings > MAX_PANE_CROSSINGS {
+                break;
+            }
+            if let Prev::Vertex { p, pdf } = prev {
+                prev = Prev::Vertex { p, pdf: pdf * bs.pdf };
+            }
+        } else {
+            crossings = 0;
+            depth += 1;
+            prev = if bs.delta { Prev::Delta } else { Prev::Vertex { p: hit.p, pdf: bs.pdf } };
+        }
+        if depth >= s.rr_depth {
+            let q = beta.max_element().min(0.95);
+            if !(u_rr < q) {
+                break;
+            }
+            beta /= q;
+        }
+        if !beta.is_finite() || beta == Vec3::ZERO {
+            break;
+        }
+        ray = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
+        skip = hit.prim;
+    }
+    l
+}
+
+/// One camera sample: the beauty estimate and, when `want_x`, its first-hit buffers, from
+/// the same paths. The beauty is composed from the light buffers, so the identity
+/// `beauty = Le + (1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q` holds per sample.
+pub fn camera_sample(world: &World, s: &PathSettings, ray: Ray, to_camera: &glam::Mat3, want_x: bool, sampler: &mut Sampler, b_sampler: &mut Sampler) -> SampleRecord {
+    let Some(hit) = world.intersect_surface(&ray, u32::MAX) else {
+        let le = world.lights.escaped_radiance(ray.dir);
+        return SampleRecord { beauty: le, hit: false, miss_le: le, x: XSample::default() };
+    };
+    let wo = -ray.dir;
+    let mut sh = Shading::new(world, &hit, wo);
+    let p = &sh.point.params;
+    let mut x = XSample {
+        n_cam: *to_camera * sh.frame.n,
+        n_world: sh.frame.n,
+        depth: hit.t * ray.dir.dot(to_camera.row(2) * -1.0),
+        dist: hit.t,
+        albedo: p.albedo,
+        roughness: p.roughness,
+        metallic: p.metallic,
+        transparency: p.transparency,
+        ior: p.ior,
+        ks: p.specular,
+        le: sh.le,
+        ..XSample::default()
+    };
+    if want_x {
+        sh.bsdf = sh.bsdf.with_lobe_floor(s.lobe_floor);
+    }
+    if !sh.absorbing && s.max_depth > 1 {
+        let (mut e, mut s1, mut s2, mut q) = (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
+        let mut add = |k: &Kernels, c: Vec3| {
+            e += k.diffuse * c;
+            s1 += k.s1 * c;
+            s2 += k.s2 * c;
+            q += k.q * c;
+        };
+        if !world.lights.is_empty() {
+            if let Some((k, c)) = direct(world, &sh, wo, sampler) {
+                add(&k, c);
+            }
+        } else {
+            sampler.next_1d();
+            sampler.next_2d();
+        }
+        let u_lobe = sampler.next_1d();
+        let u = sampler.next_2d();
+        sampler.next_1d();
+        if let Some((wi, bs)) = sh.sample(wo, u_lobe, u) {
+            let cross = bs.delta && bs.lobe == Lobe::Transmission;
+            let (depth, prev) = match (cross, bs.delta) {
+                (true, _) => (1, Prev::Camera),
+                (false, true) => (2, Prev::Delta),
+                (false, false) => (2, Prev::Vertex { p: hit.p, pdf: bs.pdf }),
+            };
+            let next = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
+            let li = radiance(world, s, next, hit.prim, depth, prev, sampler);
+            add(&bs.kernel_weights, li);
+        }
+        (x.e, x.s1, x.s2, x.q) = (e, s1, s2, q);
+        if want_x && p.transparency > 0.0 {
+            let behind = Ray::new(offset_origin(hit.p, hit.ng, ray.dir), ray.dir, f32::INFINITY);
+            x.b = radiance(world, s, behind, hit.prim, 1, Prev::Camera, b_sampler);
+        }
+    }
+    let beauty = x.le + compose(&sh, &x);
+    SampleRecord { beauty, hit: true, miss_le: Vec3::ZERO, x }
+}
+
+/// `(1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q`, through the BSDF's one weighting
+/// function (it is linear in the kernels, so it applies channel by channel).
+pub fn compose(sh: &Shading, x: &XSample) -> Vec3 {
+    let ch = |i: usize| Kernels { diffuse: x.e[i], s1: x.s1[i], s2: x.s2[i], q: x.q[i] };
+    Vec3::new(sh.bsdf.combine(&ch(0)).x, sh.bsdf.combine(&ch(1)).y, sh.bsdf.combine(&ch(2)).z)
+}

@@ -1,0 +1,198 @@
+//! A surface point hit by a ray, and the BSDF wrapper that applies the shading-normal policy.
+//!
+//! Policy (one rule for BSDF sampling, light sampling and evaluation): the **geometric**
+//! normal decides which side a direction is on: reflection means wi on wo's geometric side,
+//! transmission the other side. The shading normal (interpolated, normal-mapped, flipped to
+//! wo's geometric side) orients the lobes and gives the cosines. A direction whose
+//! shading-frame side disagrees with its geometric side contributes zero.
+
+use crate::accel::{Hit, Ray};
+use crate::bsdf::{Bsdf, BsdfSample, Kernels};
+use crate::math::Frame;
+use crate::render::world::World;
+use crate::scene::material::SurfacePoint;
+use glam::{Vec2, Vec3};
+
+/// Geometry at a hit, before the material is looked at.
+#[derive(Clone, Copy, Debug)]
+pub struct SurfaceHit {
+    pub p: Vec3,
+    /// Unit geometric normal of the front face (counter-clockwise winding).
+    pub ng: Vec3,
+    /// Unit interpolated vertex normal (ng when the mesh has none), not yet flipped.
+    pub ns: Vec3,
+    pub uv: [Vec2; 2],
+    /// Tangent (xyz) and handedness (w) for normal mapping, if the mesh has them.
+    pub tangent: Option<glam::Vec4>,
+    /// Surface derivative along u, for meshes with UVs but no tangents.
+    pub dpdu: Vec3,
+    pub prim: u32,
+    pub mesh: u32,
+    pub material: u32,
+    pub t: f32,
+    /// True when the ray arrived at the front face.
+    pub front: bool,
+}
+
+impl SurfaceHit {
+    pub fn new(world: &World, ray: &Ray, h: &Hit) -> Self {
+        let pr = world.prims[h.prim as usize];
+        let mesh = &world.scene.meshes[pr.mesh as usize];
+        let idx = mesh.indices[pr.tri as usize];
+        let tri = world.triangles[h.prim as usize];
+        let (b1, b2) = (h.b1, h.b2);
+        let b0 = 1.0 - b1 - b2;
+        let p = tri.v0 * b0 + tri.v1 * b1 + tri.v2 * b2;
+        let e1 = tri.v1 - tri.v0;
+        let e2 = tri.v2 - tri.v0;
+        let ng = e1.cross(e2).normalize_or(Vec3::Z);
+        let ns = if mesh.normals.is_empty() {
+            ng
+        } else {
+            let n = mesh.normals[idx[0] as usize] * b0 + mesh.normals[idx[1] as usize] * b1 + mesh.normals[idx[2] as usize] * b2;
+            n.try_normalize().unwrap_or(ng)
+        };
+        let tangent = if mesh.tangents.is_empty() {
+            None
+        } else {
+            Some(mesh.tangents[idx[0] as usize] * b0 + mesh.tangents[idx[1] as usize] * b1 + mesh.tangents[idx[2] as usize] * b2)
+        };
+        let dpdu = if mesh.uvs.is_empty() {
+            e1
+        } else {
+            let (u0, u1, u2) = (mesh.uvs[idx[0] as usize], mesh.uvs[idx[1] as usize], mesh.uvs[idx[2] as usize]);
+            let (d1, d2) = (u1 - u0, u2 - u0);
+            let det = d1.x * d2.y - d1.y * d2.x;
+            if det.abs() > 1e-12 { (e1 * d2.y - e2 * d1.y) / det } else { e1 }
+        };
+        SurfaceHit {
+            p,
+            ng,
+            ns,
+            uv: world.uvs(h.prim, b1, b2),
+            tangent,
+            dpdu,
+            prim: h.prim,
+            mesh: pr.mesh,
+            material: mesh.material,
+            t: h.t,
+            front: ray.dir.dot(ng) < 0.0,
+        }
+    }
+}
+
+/// Offset a ray origin off a surface along its geometric normal, to the side of `dir`, by a
+/// few ulps (Wächter & Binder 2019, "A Fast and Robust Method for Avoiding
+/// Self-Intersection"): robust at any distance from the origin.
+#[inline]
+pub fn offset_origin(p: Vec3, ng: Vec3, dir: Vec3) -> Vec3 {
+    const ORIGIN: f32 = 1.0 / 32.0;
+    const FLOAT_SCALE: f32 = 1.0 / 65536.0;
+    const INT_SCALE: f32 = 256.0;
+    let n = if dir.dot(ng) < 0.0 { -ng } else { ng };
+    let shift = |p: f32, n: f32| {
+        let of = (INT_SCALE * n) as i32;
+        let pi = f32::from_bits((p.to_bits() as i32 + if p < 0.0 { -of } else { of }) as u32);
+        if p.abs() < ORIGIN { p + FLOAT_SCALE * n } else { pi }
+    };
+    Vec3::new(shift(p.x, n.x), shift(p.y, n.y), shift(p.z, n.z))
+}
+
+/// A hit point with its material evaluated: what the integrator scatters from.
+#[derive(Clone, Copy, Debug)]
+pub struct Shading {
+    pub hit: SurfaceHit,
+    /// Geometric normal flipped to the viewer's side.
+    pub ng: Vec3,
+    /// Shading frame, its normal flipped to the viewer's geometric side.
+    pub frame: Frame,
+    pub bsdf: Bsdf,
+    pub point: SurfacePoint,
+    /// Emitted radiance toward the viewer (front face only unless two-sided).
+    pub le: Vec3,
+    /// A back face of a one-sided material: black, no scattering, no emission.
+    pub absorbing: bool,
+}
+
+impl Shading {
+    /// Evaluate the material at `hit` seen from direction `wo` (unit, toward the viewer).
+    pub fn new(world: &World, hit: &SurfaceHit, wo: Vec3) -> Self {
+        let mat = &world.scene.materials[hit.material as usize];
+        let point = mat.eval(&world.scene.textures, &hit.uv);
+        let ng = if wo.dot(hit.ng) >= 0.0 { hit.ng } else { -hit.ng };
+        let absorbing = !hit.front && !mat.double_sided;
+        // Shading normal: normal-mapped, flipped to the viewer's geometric side.
+        let mut ns = if hit.ns.dot(ng) < 0.0 { -hit.ns } else { hit.ns };
+        if let Some(nt) = point.normal_ts {
+            let (t, w) = match hit.tangent {
+                Some(t4) => (t4.truncate(), if t4.w < 0.0 { -1.0 } else { 1.0 }),
+                None => (hit.dpdu, 1.0),
+            };
+            // The tangent frame follows the unflipped vertex normal; flip the result after.
+            let base = Frame::from_normal_tangent(hit.ns, t);
+            let mapped = (base.s * nt.x + base.t * (nt.y * w) + hit.ns * nt.z).try_normalize().unwrap_or(hit.ns);
+            ns = if mapped.dot(ng) < 0.0 { -mapped } else { mapped };
+        }
+        // A shading normal that puts the viewer below its horizon gives no valid lobes:
+        // fall back to the geometric normal there.
+        if wo.dot(ns) <= 1e-4 {
+            ns = ng;
+        }
+        let frame = match hit.tangent {
+            Some(t4) => Frame::from_normal_tangent(ns, t4.truncate()),
+            None => Frame::from_normal_tangent(ns, hit.dpdu),
+        };
+        let emits = !absorbing && (hit.front || mat.emission_two_sided);
+        let le = if emits { point.emission } else { Vec3::ZERO };
+        Shading { hit: *hit, ng, frame, bsdf: Bsdf::new(&point.params), point, le, absorbing }
+    }
+
+    /// Is the world direction `wi` consistent between geometric and shading sides?
+    #[inline]
+    fn consistent(&self, wi: Vec3, wi_local: Vec3) -> bool {
+        let geo = wi.dot(self.ng);
+        (geo > 0.0 && wi_local.z > 0.0) || (geo < 0.0 && wi_local.z < 0.0)
+    }
+
+    /// Lobe kernels for world directions (zero where the policy says so).
+    #[inline]
+    pub fn eval_kernels(&self, wo: Vec3, wi: Vec3) -> Kernels {
+        let wi_l = self.frame.to_local(wi);
+        if !self.consistent(wi, wi_l) {
+            return Kernels::default();
+        }
+        self.bsdf.eval_kernels(self.frame.to_local(wo), wi_l)
+    }
+
+    #[inline]
+    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+        let wi_l = self.frame.to_local(wi);
+        if !self.consistent(wi, wi_l) {
+            return 0.0;
+        }
+        self.bsdf.pdf(self.frame.to_local(wo), wi_l)
+    }
+
+    /// Sample a world direction; `None` when the sample does not exist or breaks the policy.
+    #[inline]
+    pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<(Vec3, BsdfSample)> {
+        let s = self.bsdf.sample(self.frame.to_local(wo), u_lobe, u)?;
+        let wi = self.frame.to_world(s.wi).normalize();
+        if !self.consistent(wi, s.wi) {
+            return None;
+        }
+        Some((wi, s))
+    }
+
+    /// |cos| between a world direction and the shading normal.
+    #[inline]
+    pub fn abs_cos(&self, wi: Vec3) -> f32 {
+        wi.dot(self.frame.n).abs()
+    }
+
+    /// Origin for a ray leaving this point in direction `dir`.
+    #[inline]
+    pub fn spawn(&self, dir: Vec3) -> Vec3 {
+        offset_origin(self.hit.p, self.hit.ng, dir)
+    }
+}

@@ -1,0 +1,125 @@
+//! The scene prepared for tracing: the acceleration structure over every triangle, the
+//! per-primitive lookups the integrator needs, and the light set. Built once per render.
+
+use crate::accel::{Accel, Backend, Hit, Ray, Triangle};
+use crate::math::sampler::{hash_combine, u32_to_unit};
+use crate::render::lights::LightSet;
+use crate::render::surface::SurfaceHit;
+use crate::scene::{AlphaMode, Scene};
+use glam::{Vec2, Vec3};
+
+/// Where a primitive comes from.
+#[derive(Clone, Copy, Debug)]
+pub struct PrimRef {
+    pub mesh: u32,
+    pub tri: u32,
+}
+
+pub struct World<'s> {
+    pub scene: &'s Scene,
+    pub accel: Accel,
+    pub prims: Vec<PrimRef>,
+    pub triangles: Vec<Triangle>,
+    /// Per material: does it need the alpha test on every hit?
+    alpha_test: Vec<bool>,
+    pub lights: LightSet,
+    /// Bounding sphere of the geometry (for distant lights).
+    pub center: Vec3,
+    pub radius: f32,
+}
+
+impl<'s> World<'s> {
+    pub fn new(scene: &'s Scene, backend: Backend) -> Self {
+        let mut prims = Vec::with_capacity(scene.triangle_count());
+        let mut triangles = Vec::with_capacity(scene.triangle_count());
+        for (mi, mesh) in scene.meshes.iter().enumerate() {
+            for (ti, idx) in mesh.indices.iter().enumerate() {
+                let [a, b, c] = idx.map(|i| mesh.positions[i as usize]);
+                prims.push(PrimRef { mesh: mi as u32, tri: ti as u32 });
+                triangles.push(Triangle::new(a, b, c));
+            }
+        }
+        let accel = Accel::build(backend, &triangles);
+        let alpha_test = scene.materials.iter().map(|m| m.alpha_mode != AlphaMode::Opaque).collect();
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for t in &triangles {
+            for v in [t.v0, t.v1, t.v2] {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        let (center, radius) =
+            if triangles.is_empty() { (Vec3::ZERO, 1.0) } else { ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3)) };
+        let lights = LightSet::new(scene, &prims, &triangles, center, radius);
+        World { scene, accel, prims, triangles, alpha_test, lights, center, radius }
+    }
+
+    /// Texture coordinates (sets 0 and 1) of a primitive at barycentrics (b1, b2).
+    #[inline]
+    pub fn uvs(&self, prim: u32, b1: f32, b2: f32) -> [Vec2; 2] {
+        let pr = self.prims[prim as usize];
+        let mesh = &self.scene.meshes[pr.mesh as usize];
+        let idx = mesh.indices[pr.tri as usize];
+        let b0 = 1.0 - b1 - b2;
+        let interp = |uv: &Vec<Vec2>| {
+            if uv.is_empty() {
+                Vec2::ZERO
+            } else {
+                uv[idx[0] as usize] * b0 + uv[idx[1] as usize] * b1 + uv[idx[2] as usize] * b2
+            }
+        };
+        [interp(&mesh.uvs), interp(&mesh.uvs1)]
+    }
+
+    /// The alpha test: does this candidate hit count? `MASK` compares with the cutoff;
+    /// `BLEND` is stochastic coverage with a hash of the ray and the primitive, so it is
+    /// deterministic.
+    #[inline]
+    pub fn accepts(&self, ray: &Ray, prim: u32, b1: f32, b2: f32) -> bool {
+        let mesh = self.prims[prim as usize].mesh as usize;
+        let mat_id = self.scene.meshes[mesh].material as usize;
+        if !self.alpha_test[mat_id] {
+            return true;
+        }
+        let mat = &self.scene.materials[mat_id];
+        let alpha = mat.alpha(&self.scene.textures, &self.uvs(prim, b1, b2));
+        match mat.alpha_mode {
+            AlphaMode::Opaque => true,
+            AlphaMode::Mask(cutoff) => alpha >= cutoff,
+            AlphaMode::Blend => {
+                let h = [ray.origin.x, ray.origin.y, ray.origin.z, ray.dir.x, ray.dir.y, ray.dir.z]
+                    .iter()
+                    .fold(prim, |h, v| hash_combine(h, v.to_bits()));
+                u32_to_unit(h) < alpha
+            }
+        }
+    }
+
+    /// Closest accepted hit, ignoring primitive `skip` (the one the ray leaves).
+    #[inline]
+    pub fn intersect(&self, ray: &Ray, skip: u32) -> Option<Hit> {
+        self.accel.intersect(ray, |prim, b1, b2| prim != skip && self.accepts(ray, prim, b1, b2))
+    }
+
+    /// Closest hit with its surface data.
+    #[inline]
+    pub fn intersect_surface(&self, ray: &Ray, skip: u32) -> Option<SurfaceHit> {
+        self.intersect(ray, skip).map(|h| SurfaceHit::new(self, ray, &h))
+    }
+}
+
+impl World<'_> {
+    /// Radiance emitted by primitive `prim` at barycentrics `b` in direction `dir` (unit,
+    /// leaving the surface): the front face only unless the material is two-sided.
+    pub fn emission_toward(&self, prim: u32, b: Vec2, dir: Vec3) -> Vec3 {
+        let mesh = &self.scene.meshes[self.prims[prim as usize].mesh as usize];
+        let mat = &self.scene.materials[mesh.material as usize];
+        let t = &self.triangles[prim as usize];
+        let front = (t.v1 - t.v0).cross(t.v2 - t.v0).dot(dir) > 0.0;
+        if !(front || mat.emission_two_sided) {
+            return Vec3::ZERO;
+        }
+        let uv = self.uvs(prim, b.x, b.y);
+        mat.eval(&self.scene.textures, &uv).emission
+    }
+}
