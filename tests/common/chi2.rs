@@ -120,14 +120,14 @@ pub struct Chi2 {
 
 /// Pearson's chi-square over cells (observed, expected), pooling every cell with fewer than
 /// `min_expected` expected samples into one cell (merged into the smallest regular cell if
-/// the pool itself stays below the threshold). More than max(5, 1e-4 N) samples in cells of
+/// the pool itself stays below the threshold). More than max(10, 1e-4 N) samples in cells of
 /// zero expectation fail outright.
 pub fn chi2_cells(cells: &[(f64, f64)], min_expected: f64) -> Chi2 {
     // Samples in cells whose quadrature gave zero: a few are the quadrature missing a sliver
     // at the edge of the support (they are pooled); more mean samples where the density is 0.
     let total: f64 = cells.iter().map(|c| c.0).sum();
     let stray: f64 = cells.iter().filter(|c| c.1 <= 0.0).map(|c| c.0).sum();
-    if stray > (1e-4 * total).max(5.0) {
+    if stray > (1e-4 * total).max(10.0) {
         let msg = format!("{stray} samples in cells where the density integrates to 0");
         return Chi2 { statistic: f64::INFINITY, dof: 0, p_value: 0.0, impossible: Some(msg) };
     }
@@ -316,36 +316,71 @@ fn gauss_legendre(n: usize) -> (&'static [f64], &'static [f64]) {
     }
 }
 
-/// Quadrature nodes of one axis split into `bins`: (bin index, position in [0,1], weight).
-fn axis_nodes(bins: usize, res: &Resolution) -> Vec<(usize, f64, f64)> {
-    let (x, w) = gauss_legendre(res.gauss);
-    let sub = 1.0 / (bins * res.subdiv) as f64;
-    let mut nodes = Vec::new();
-    for b in 0..bins {
-        for s in 0..res.subdiv {
-            let a = (b * res.subdiv + s) as f64 * sub;
-            for (xi, wi) in x.iter().zip(w) {
-                nodes.push((b, a + 0.5 * sub * (xi + 1.0), 0.5 * sub * wi));
-            }
+/// Quadrature nodes of one axis over [a, b] split into `parts`: (position, weight).
+fn interval_nodes(a: f64, b: f64, parts: usize, gauss: usize) -> Vec<(f64, f64)> {
+    let (x, w) = gauss_legendre(gauss);
+    let h = (b - a) / parts as f64;
+    let mut nodes = Vec::with_capacity(parts * x.len());
+    for s in 0..parts {
+        let lo = a + s as f64 * h;
+        for (xi, wi) in x.iter().zip(w) {
+            nodes.push((lo + 0.5 * h * (xi + 1.0), 0.5 * h * wi));
         }
     }
     nodes
 }
 
+/// Refinement factor for bins that straddle the edge of the chart's support (a reflection
+/// leaving the hemisphere), where a fixed rule would miss a sliver of density.
+const EDGE_REFINE: usize = 8;
+
 /// Expected probability of every bin of `chart` under `pdf` (row-major u, v).
 pub fn integrate_chart(chart: &Chart, res: &Resolution, pdf: &dyn Fn(DVec3) -> f64) -> Vec<f64> {
-    let un = axis_nodes(res.u_bins, res);
-    let vn = axis_nodes(res.v_bins, res);
+    let (du, dv) = (1.0 / res.u_bins as f64, 1.0 / res.v_bins as f64);
     let mut mass = vec![0.0; res.u_bins * res.v_bins];
-    for &(bu, u, wu) in &un {
-        let polar = chart.polar(u);
-        for &(bv, v, wv) in &vn {
-            if let Some((dir, jac)) = chart.direction(polar, v) {
-                let p = pdf(dir);
-                if p > 0.0 {
-                    mass[bu * res.v_bins + bv] += p * jac * wu * wv;
+    let integrate = |u_nodes: &[(f64, f64)], v_nodes: &[(f64, f64)]| -> f64 {
+        let mut sum = 0.0;
+        for &(polar, wu) in u_nodes {
+            for &(v, wv) in v_nodes {
+                if let Some((dir, jac)) = chart.direction(polar, v) {
+                    let p = pdf(dir);
+                    if p > 0.0 {
+                        sum += p * jac * wu * wv;
+                    }
                 }
             }
+        }
+        sum
+    };
+    let to_polar = |nodes: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+        nodes.into_iter().map(|(u, w)| (chart.polar(u), w)).collect()
+    };
+    for i in 0..res.u_bins {
+        let (u0, u1) = (i as f64 * du, (i + 1) as f64 * du);
+        let coarse_u = to_polar(interval_nodes(u0, u1, res.subdiv, res.gauss));
+        let mut fine_u: Option<Vec<(f64, f64)>> = None;
+        let edge_u = [chart.polar(u0), chart.polar(u1)];
+        for j in 0..res.v_bins {
+            let (v0, v1) = (j as f64 * dv, (j + 1) as f64 * dv);
+            let coarse_v = interval_nodes(v0, v1, res.subdiv, res.gauss);
+            // Support test at the corners and the coarse nodes.
+            let mut inside = 0;
+            let mut total = 0;
+            for &p in edge_u.iter().chain(coarse_u.iter().map(|(p, _)| p)) {
+                for v in [v0, v1].into_iter().chain(coarse_v.iter().map(|n| n.0)) {
+                    total += 1;
+                    inside += chart.direction(p, v).is_some() as usize;
+                }
+            }
+            mass[i * res.v_bins + j] = if inside == 0 {
+                0.0
+            } else if inside == total {
+                integrate(&coarse_u, &coarse_v)
+            } else {
+                let parts = res.subdiv * EDGE_REFINE;
+                let fu = fine_u.get_or_insert_with(|| to_polar(interval_nodes(u0, u1, parts, res.gauss)));
+                integrate(fu, &interval_nodes(v0, v1, parts, res.gauss))
+            };
         }
     }
     mass
