@@ -2,7 +2,10 @@
 //! every image, the intrinsic buffers X that describe it. See ARCHITECTURE.md.
 
 pub mod accel;
+pub mod app;
 pub mod bsdf;
+pub mod loader;
 pub mod math;
+pub mod output;
 pub mod render;
 pub mod scene;

@@ -1,1 +1,129 @@
-fn main() {}
+//! The `epbr` command line: parses arguments into a job and calls the library.
+
+use clap::{Parser, Subcommand};
+use epbr::app::{JobError, RenderJob, run_render};
+use epbr::render::Integrator;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The scene rendered when none is given.
+const DEFAULT_SCENE: &str = "scenes/cornell-box";
+
+#[derive(Parser)]
+#[command(name = "epbr", version, about = "Physically based path tracer for ePBR materials that writes intrinsic buffers (ground truth for RGB/X)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene: DIR/beauty.exr, beauty.png, x.exr (intrinsic buffers), x/*.png, meta.json.
+    Render(RenderArgs),
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// A .gltf/.glb/.obj file, a scene file (.toml), or a folder holding scene.toml or one glTF.
+    #[arg(default_value = DEFAULT_SCENE)]
+    scene: PathBuf,
+    /// Camera to render by name, or `all` (one subfolder per camera). Default: the first.
+    #[arg(long)]
+    camera: Option<String>,
+    /// Samples per pixel (default: the scene's, else 64).
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Image width in pixels (default: the scene's or the camera's).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height in pixels.
+    #[arg(long)]
+    height: Option<u32>,
+    /// Path segments including the camera ray, as Mitsuba counts them: 1 = emitters only,
+    /// 2 = direct light (default: the scene's, else 64).
+    #[arg(long)]
+    max_depth: Option<u32>,
+    /// Random seed; the image is a pure function of scene, settings and seed.
+    #[arg(long)]
+    seed: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output folder (default: out/<scene name>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Continue an interrupted render from DIR/checkpoint.bin.
+    #[arg(long)]
+    resume: bool,
+    /// Every sample of a pixel uses the pixel-centre ray (the buffer identity then holds on
+    /// every pixel to float rounding).
+    #[arg(long)]
+    pixel_center: bool,
+    /// Render the image only, without the intrinsic buffers.
+    #[arg(long)]
+    no_x: bool,
+    /// Integrator: `path` (NEE + MIS) or `naive` (BSDF sampling only, a cross-check).
+    #[arg(long, value_enum, default_value_t = Integrator::Path)]
+    integrator: Integrator,
+    /// Seconds between checkpoints and intermediate outputs.
+    #[arg(long, default_value_t = 30.0)]
+    checkpoint_seconds: f64,
+    /// No progress bar or warnings.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Render(a) => {
+            let job = RenderJob {
+                scene: a.scene,
+                camera: a.camera,
+                spp: a.spp,
+                width: a.width,
+                height: a.height,
+                max_depth: a.max_depth,
+                seed: a.seed,
+                threads: a.threads,
+                out: a.out,
+                resume: a.resume,
+                pixel_center: a.pixel_center,
+                no_x: a.no_x,
+                integrator: a.integrator,
+                checkpoint_seconds: a.checkpoint_seconds,
+                quiet: a.quiet,
+            };
+            let _ = ctrlc_handler();
+            match run_render(&job) {
+                Ok(outs) => {
+                    for o in outs {
+                        println!(
+                            "{}: {} in {:.2} s, {:.2} Msamples/s{}",
+                            o.camera,
+                            o.dir.display(),
+                            o.seconds,
+                            o.samples_per_second / 1e6,
+                            if o.dropped > 0 { format!(", {} non-finite samples dropped", o.dropped) } else { String::new() }
+                        );
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(if matches!(e, JobError::Interrupted(_)) { 130 } else { 1 })
+                }
+            }
+        }
+    }
+}
+
+/// Ctrl-C finishes the current pass, saves a checkpoint and exits.
+fn ctrlc_handler() -> Result<(), ctrlc::Error> {
+    ctrlc::set_handler(|| {
+        if epbr::app::render_job::INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupt: saving a checkpoint after this pass (Ctrl-C again to quit now)");
+    })
+}

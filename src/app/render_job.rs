@@ -1,0 +1,209 @@
+//! `epbr render`: settings resolution, the progressive pass loop with checkpoints, outputs.
+
+use super::JobError;
+use super::meta::view_meta;
+use crate::accel::Backend;
+use crate::output::{checkpoint, exr_io, images, preview, write_bytes_atomic};
+use crate::render::camera::RayGen;
+use crate::render::film::Film;
+use crate::render::world::World;
+use crate::render::{Integrator, RenderSettings, render_ids, render_pass};
+use crate::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Largest image side accepted, and largest pixel count (a 16k x 16k image).
+pub const MAX_SIDE: u32 = 32768;
+pub const MAX_PIXELS: u64 = 16384 * 16384;
+/// Largest sample count per pixel accepted.
+pub const MAX_SPP: u32 = 1 << 24;
+
+/// What the user asked for; `None` means "from the scene, else the default".
+#[derive(Clone, Debug, Default)]
+pub struct RenderJob {
+    pub scene: PathBuf,
+    /// A camera name, "all", or None for the scene's first camera.
+    pub camera: Option<String>,
+    pub spp: Option<u32>,
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub max_depth: Option<u32>,
+    pub seed: Option<u32>,
+    pub threads: Option<usize>,
+    pub out: Option<PathBuf>,
+    pub resume: bool,
+    pub pixel_center: bool,
+    pub no_x: bool,
+    pub integrator: Integrator,
+    /// Seconds between checkpoints (and intermediate outputs).
+    pub checkpoint_seconds: f64,
+    pub quiet: bool,
+}
+
+/// What a finished job did, per view.
+#[derive(Clone, Debug)]
+pub struct RenderOutcome {
+    pub dir: PathBuf,
+    pub camera: String,
+    pub seconds: f64,
+    pub samples_per_second: f64,
+    pub dropped: u64,
+}
+
+/// Set by the Ctrl-C handler; the pass loop checkpoints and stops when it sees it.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSettings, JobError> {
+    let d = RenderSettings::default();
+    let c = &scene.cameras[cam];
+    let s = &scene.settings;
+    let width = job.width.or(s.width).unwrap_or(c.width);
+    let height = job.height.or(s.height).unwrap_or(c.height);
+    let settings = RenderSettings {
+        spp: job.spp.or(s.spp).unwrap_or(d.spp),
+        max_depth: job.max_depth.or(s.max_depth).unwrap_or(d.max_depth),
+        seed: job.seed.or(s.seed).unwrap_or(d.seed),
+        width,
+        height,
+        integrator: job.integrator,
+        pixel_center: job.pixel_center,
+        want_x: !job.no_x && job.integrator == Integrator::Path,
+        ..d
+    };
+    if settings.width == 0 || settings.height == 0 || settings.width > MAX_SIDE || settings.height > MAX_SIDE
+        || settings.width as u64 * settings.height as u64 > MAX_PIXELS
+    {
+        return Err(JobError::Invalid(format!(
+            "resolution {}x{} is out of range (each side 1..={MAX_SIDE}, at most {MAX_PIXELS} pixels)",
+            settings.width, settings.height
+        )));
+    }
+    if settings.spp == 0 || settings.spp > MAX_SPP {
+        return Err(JobError::Invalid(format!("--spp {} is out of range (1..={MAX_SPP})", settings.spp)));
+    }
+    if settings.max_depth == 0 || settings.max_depth > 1024 {
+        return Err(JobError::Invalid(format!("--max-depth {} is out of range (1..=1024)", settings.max_depth)));
+    }
+    Ok(settings)
+}
+
+fn cameras_for(job: &RenderJob, scene: &Scene) -> Result<Vec<usize>, JobError> {
+    match job.camera.as_deref() {
+        None => Ok(vec![0]),
+        Some("all") => Ok((0..scene.cameras.len()).collect()),
+        Some(name) => scene.camera_index(name).map(|i| vec![i]).ok_or_else(|| {
+            let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
+            JobError::Invalid(format!("the scene has no camera named `{name}`; it has: {}", names.join(", ")))
+        }),
+    }
+}
+
+/// Run a render job: every selected camera, each into its own folder.
+pub fn run_render(job: &RenderJob) -> Result<Vec<RenderOutcome>, JobError> {
+    let t_load = Instant::now();
+    let scene = crate::loader::load_scene(&job.scene)?;
+    if !job.quiet {
+        for w in &scene.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    let cams = cameras_for(job, &scene)?;
+    let base = job.out.clone().unwrap_or_else(|| Path::new("out").join(&scene.name));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(job.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| JobError::Invalid(format!("cannot start {} threads: {e}", job.threads.unwrap_or(0))))?;
+    let world = pool.install(|| World::new(&scene, Backend::Bvh));
+    let load_seconds = t_load.elapsed().as_secs_f64();
+    let mut outcomes = Vec::new();
+    for &ci in &cams {
+        let dir = if cams.len() > 1 { base.join(&scene.cameras[ci].name) } else { base.clone() };
+        let settings = settings_for(job, &scene, ci)?;
+        outcomes.push(pool.install(|| render_view(job, &scene, &world, ci, &settings, &dir, load_seconds))?);
+    }
+    Ok(outcomes)
+}
+
+fn progress_bar(job: &RenderJob, total: u64, label: &str) -> indicatif::ProgressBar {
+    if job.quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(total);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% {msg} elapsed {elapsed_precise} left {eta_precise}")
+            .unwrap()
+            .progress_chars("=> "),
+    );
+    pb.set_prefix(label.to_string());
+    pb
+}
+
+fn render_view(job: &RenderJob, scene: &Scene, world: &World, ci: usize, settings: &RenderSettings, dir: &Path, load_seconds: f64) -> Result<RenderOutcome, JobError> {
+    let cam = &scene.cameras[ci];
+    std::fs::create_dir_all(dir).map_err(|e| crate::output::OutputError::Io { path: dir.to_path_buf(), source: e })?;
+    let rays = RayGen::new(cam, settings.width, settings.height);
+    let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth } }).to_string();
+    let ckpt = dir.join("checkpoint.bin");
+    let mut film = match job.resume && ckpt.is_file() {
+        true => match checkpoint::load(&ckpt, &fingerprint)? {
+            Some(f) => f,
+            None => return Err(JobError::Invalid(format!("{} was made with other settings (scene, camera, resolution, seed, depth or mode); remove it or render without --resume", ckpt.display()))),
+        },
+        false => Film::new(settings.width, settings.height),
+    };
+    if film.spp_done == 0 {
+        render_ids(world, &rays, &mut film);
+    }
+    let total = settings.spp as u64 * settings.height as u64;
+    let pb = progress_bar(job, total, &cam.name);
+    pb.set_position(film.spp_done.min(settings.spp) as u64 * settings.height as u64);
+    let start = Instant::now();
+    let start_spp = film.spp_done;
+    let mut last_write = Instant::now();
+    let interval = Duration::from_secs_f64(job.checkpoint_seconds.max(0.1));
+    while film.spp_done < settings.spp {
+        let s0 = film.spp_done;
+        let s1 = s0 + 1;
+        render_pass(world, &rays, settings, &mut film, s0, s1, &|rows| pb.inc(rows));
+        let done = (film.spp_done - start_spp) as f64 * film.pixels.len() as f64;
+        pb.set_message(format!("{:.2} Msamples/s", done / start.elapsed().as_secs_f64().max(1e-9) / 1e6));
+        let interrupted = INTERRUPTED.load(Ordering::SeqCst);
+        if film.spp_done < settings.spp && (interrupted || last_write.elapsed() >= interval) {
+            checkpoint::save(&ckpt, &film, &fingerprint)?;
+            write_outputs(scene, ci, settings, &film, dir, start.elapsed().as_secs_f64(), load_seconds, start_spp, false)?;
+            last_write = Instant::now();
+            if interrupted {
+                pb.abandon();
+                return Err(JobError::Interrupted(ckpt));
+            }
+        }
+    }
+    pb.finish();
+    let seconds = start.elapsed().as_secs_f64();
+    let samples_per_second = write_outputs(scene, ci, settings, &film, dir, seconds, load_seconds, start_spp, true)?;
+    if ckpt.exists() {
+        let _ = std::fs::remove_file(&ckpt);
+    }
+    Ok(RenderOutcome { dir: dir.to_path_buf(), camera: cam.name.clone(), seconds, samples_per_second, dropped: film.dropped() })
+}
+
+/// Write beauty, buffers, previews and metadata; returns samples per second.
+#[allow(clippy::too_many_arguments)]
+fn write_outputs(scene: &Scene, ci: usize, settings: &RenderSettings, film: &Film, dir: &Path, seconds: f64, load_seconds: f64, start_spp: u32, complete: bool) -> Result<f64, JobError> {
+    let (w, h) = (film.width, film.height);
+    let beauty = images::beauty_channels(film);
+    exr_io::write_exr(&dir.join("beauty.exr"), w, h, &beauty)?;
+    preview::write_beauty_png(&dir.join("beauty.png"), w, h, &beauty)?;
+    if settings.want_x {
+        let x = images::x_channels(film);
+        exr_io::write_exr(&dir.join("x.exr"), w, h, &x)?;
+        preview::write_x_pngs(&dir.join("x"), w, h, &x)?;
+    }
+    let samples = (film.spp_done - start_spp) as f64 * film.pixels.len() as f64;
+    let sps = samples / seconds.max(1e-9);
+    let meta = view_meta(scene, ci, settings, film, seconds, load_seconds, sps, complete);
+    let text = serde_json::to_string_pretty(&meta).expect("metadata serialises");
+    write_bytes_atomic(&dir.join("meta.json"), text.as_bytes())?;
+    Ok(sps)
+}

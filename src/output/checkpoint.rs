@@ -1,0 +1,86 @@
+//! The resumable state of a render: the film's raw accumulators and the settings that made
+//! them. `--resume` continues from it; because every random number is a function of
+//! (seed, pixel, sample index, dimension), a resumed render equals an uninterrupted one.
+
+use super::{OutputError, write_bytes_atomic};
+use crate::render::buffers::NX;
+use crate::render::film::{Film, PixelAccum};
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"EPBRCKP1";
+
+/// Serialise the film and a settings fingerprint (JSON) to `path`.
+pub fn save(path: &Path, film: &Film, fingerprint: &str) -> Result<(), OutputError> {
+    let mut b = Vec::with_capacity(64 + film.pixels.len() * (12 + 8 * (9 + NX) + 8));
+    b.extend_from_slice(MAGIC);
+    for v in [film.width, film.height, film.spp_done, fingerprint.len() as u32] {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
+    b.extend_from_slice(fingerprint.as_bytes());
+    for p in &film.pixels {
+        for v in [p.n, p.hits, p.dropped] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in p.sum.iter().chain(&p.sq).chain(&p.miss_le).chain(&p.x) {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    for (o, m) in film.object_id.iter().zip(&film.material_id) {
+        b.extend_from_slice(&o.to_le_bytes());
+        b.extend_from_slice(&m.to_le_bytes());
+    }
+    write_bytes_atomic(path, &b)
+}
+
+/// Load a checkpoint; `Ok(None)` when it was made with other settings.
+pub fn load(path: &Path, fingerprint: &str) -> Result<Option<Film>, OutputError> {
+    let bad = |m: &str| OutputError::Read { path: path.to_path_buf(), message: m.to_string() };
+    let bytes = std::fs::read(path).map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e })?;
+    let mut r = Reader { b: &bytes, at: 0 };
+    if r.take(8).ok_or_else(|| bad("truncated"))? != MAGIC {
+        return Err(bad("not an epbr checkpoint"));
+    }
+    let mut u = || r.u32().ok_or_else(|| bad("truncated"));
+    let (width, height, spp_done, flen) = (u()?, u()?, u()?, u()?);
+    let fp = r.take(flen as usize).ok_or_else(|| bad("truncated"))?;
+    if fp != fingerprint.as_bytes() {
+        return Ok(None);
+    }
+    let n = width as usize * height as usize;
+    let expected = n * (12 + 8 * (9 + NX) + 8);
+    if bytes.len() - r.at != expected {
+        return Err(bad("size does not match its header"));
+    }
+    let mut film = Film::new(width, height);
+    film.spp_done = spp_done;
+    for p in film.pixels.iter_mut() {
+        *p = PixelAccum { n: r.u32().unwrap(), hits: r.u32().unwrap(), dropped: r.u32().unwrap(), ..PixelAccum::default() };
+        for v in p.sum.iter_mut().chain(p.sq.iter_mut()).chain(p.miss_le.iter_mut()).chain(p.x.iter_mut()) {
+            *v = r.f64().unwrap();
+        }
+    }
+    for i in 0..n {
+        film.object_id[i] = r.u32().unwrap();
+        film.material_id[i] = r.u32().unwrap();
+    }
+    Ok(Some(film))
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let s = self.b.get(self.at..self.at.checked_add(n)?)?;
+        self.at += n;
+        Some(s)
+    }
+    fn u32(&mut self) -> Option<u32> {
+        self.take(4).map(|s| u32::from_le_bytes(s.try_into().unwrap()))
+    }
+    fn f64(&mut self) -> Option<f64> {
+        self.take(8).map(|s| f64::from_le_bytes(s.try_into().unwrap()))
+    }
+}
