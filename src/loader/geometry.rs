@@ -122,17 +122,24 @@ pub fn clean(mesh: &mut Mesh) -> Dropped {
         true
     });
 
-    // Step 2: compact the vertices.
+    // Step 2: compact the vertices (keeping their order).
+    let mut used = vec![false; n];
+    for tri in &mesh.indices {
+        for &i in tri {
+            used[i as usize] = true;
+        }
+    }
     let mut remap = vec![u32::MAX; n];
     let mut next = 0u32;
+    for (r, &u) in remap.iter_mut().zip(&used) {
+        if u {
+            *r = next;
+            next += 1;
+        }
+    }
     for tri in &mut mesh.indices {
         for i in tri.iter_mut() {
-            let r = &mut remap[*i as usize];
-            if *r == u32::MAX {
-                *r = next;
-                next += 1;
-            }
-            *i = *r;
+            *i = remap[*i as usize];
         }
     }
     if (next as usize) < n {
