@@ -156,7 +156,7 @@ def run_epbr(a, spp, seed, outdir):
         shutil.rmtree(outdir)
     cmd = [a.epbr, 'render', a.scene, '--spp', str(spp), '--max-depth', str(a.max_depth),
            '--width', str(a.res), '--height', str(a.res), '--seed', str(seed),
-           '--threads', str(a.threads), '--out', outdir] + a.epbr_arg
+           '--threads', str(a.threads), '--out', outdir] + ([] if a.with_x else ['--no-x']) + a.epbr_arg
     with Meter() as m:
         p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if p.returncode != 0:
@@ -310,6 +310,9 @@ def main():
     ap.add_argument('--epbr', default=os.path.join(ROOT, 'target', 'release', 'epbr'))
     ap.add_argument('--scene', default='scenes/cornell-box')
     ap.add_argument('--epbr-arg', action='append', default=[], help='extra argument for epbr render (repeatable)')
+    ap.add_argument('--with-x', action='store_true',
+                    help='let epbr also compute and write its intrinsic buffers (x.exr); default --no-x, '
+                         'since Mitsuba renders the image only')
     ap.add_argument('--ref', default=REF)
     ap.add_argument('--work', default=os.path.join(ROOT, 'out', 'bench_vs_mitsuba'))
     ap.add_argument('--json', default=None)
@@ -336,7 +339,7 @@ def main():
     info = dict(date=datetime.datetime.now().astimezone().isoformat(timespec='seconds'),
                 host=platform.node(), cpu=cpu_model(), cores=os.cpu_count(), git_commit=git_commit(),
                 python=platform.python_version(), res=a.res, spp=a.spp, max_depth=a.max_depth,
-                threads=a.threads, reps=a.reps, reference=os.path.relpath(a.ref, ROOT),
+                threads=a.threads, reps=a.reps, epbr_intrinsic_buffers=a.with_x, reference=os.path.relpath(a.ref, ROOT),
                 epbr_scene=a.scene if do_epbr else None, mitsuba_scene=os.path.relpath(MITSUBA_SCENE, ROOT))
     if a.wait_quiet > 0:
         wait_quiet(a.quiet_load, a.wait_quiet)
