@@ -332,7 +332,7 @@ fn interval_nodes(a: f64, b: f64, parts: usize, gauss: usize) -> Vec<(f64, f64)>
 
 /// Refinement factor for bins that straddle the edge of the chart's support (a reflection
 /// leaving the hemisphere), where a fixed rule would miss a sliver of density.
-const EDGE_REFINE: usize = 8;
+const EDGE_REFINE: usize = 4;
 
 /// Expected probability of every bin of `chart` under `pdf` (row-major u, v).
 pub fn integrate_chart(chart: &Chart, res: &Resolution, pdf: &dyn Fn(DVec3) -> f64) -> Vec<f64> {
