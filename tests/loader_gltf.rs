@@ -15,7 +15,11 @@ fn close(a: Vec3, b: Vec3) -> bool {
 
 fn face_normal(m: &Mesh, t: usize) -> Vec3 {
     let [a, b, c] = m.indices[t];
-    let (pa, pb, pc) = (m.positions[a as usize], m.positions[b as usize], m.positions[c as usize]);
+    let (pa, pb, pc) = (
+        m.positions[a as usize],
+        m.positions[b as usize],
+        m.positions[c as usize],
+    );
     (pb - pa).cross(pc - pa).normalize()
 }
 
@@ -29,7 +33,10 @@ fn node_hierarchy_bakes_world_transforms_and_instances() {
     let mut g = Gltf::new();
     let mesh = g.triangle(None);
     let child = g.node(json!({"mesh": mesh, "rotation": Quat::from_rotation_z(std::f32::consts::FRAC_PI_2).to_array(), "scale": [2.0, 2.0, 2.0]}), false);
-    g.node(json!({"translation": [10.0, 0.0, 0.0], "children": [child]}), true);
+    g.node(
+        json!({"translation": [10.0, 0.0, 0.0], "children": [child]}),
+        true,
+    );
     g.node(json!({"mesh": mesh, "matrix": Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0)).to_cols_array()}), true);
     let s = load(&g, "hierarchy");
     assert_eq!(s.meshes.len(), 2);
@@ -54,7 +61,11 @@ fn negative_determinant_keeps_the_front_face() {
     let mesh = g.triangle(None);
     g.node(json!({"mesh": mesh, "scale": [-1.0, 1.0, 1.0]}), true);
     let s = load(&g, "mirror");
-    assert!(close(face_normal(&s.meshes[0], 0), Vec3::Z), "{:?}", s.meshes[0]);
+    assert!(
+        close(face_normal(&s.meshes[0], 0), Vec3::Z),
+        "{:?}",
+        s.meshes[0]
+    );
 }
 
 #[test]
@@ -68,14 +79,23 @@ fn normals_transform_by_the_inverse_transpose() {
     let s = load(&g, "normals");
     // inverse transpose of diag(2,1,1) is diag(0.5,1,1): (s2, 0, s2) -> normalize(0.5, 0, 1)
     let want = Vec3::new(0.5, 0.0, 1.0).normalize();
-    assert!(close(s.meshes[0].normals[0], want), "{}", s.meshes[0].normals[0]);
+    assert!(
+        close(s.meshes[0].normals[0], want),
+        "{}",
+        s.meshes[0].normals[0]
+    );
 }
 
 #[test]
 fn non_indexed_strips_fans_and_skipped_points() {
     let mut g = Gltf::new();
     // Non-indexed triangle list of 2 triangles.
-    let pos = g.floats(&[0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.], 3);
+    let pos = g.floats(
+        &[
+            0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.,
+        ],
+        3,
+    );
     let list = g.mesh(json!({"attributes": {"POSITION": pos}}));
     // A strip of 4 vertices = 2 triangles, both facing +Z.
     let spos = g.floats(&[0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 1., 0.], 3);
@@ -90,10 +110,17 @@ fn non_indexed_strips_fans_and_skipped_points() {
     assert_eq!(s.meshes[0].indices.len(), 2);
     assert_eq!(s.meshes[1].indices.len(), 2);
     for t in 0..2 {
-        assert!(close(face_normal(&s.meshes[1], t), Vec3::Z), "strip winding alternates");
+        assert!(
+            close(face_normal(&s.meshes[1], t), Vec3::Z),
+            "strip winding alternates"
+        );
     }
     assert_eq!(s.meshes[2].indices.len(), 2);
-    assert!(s.warnings.iter().any(|w| w.contains("Points")), "{:?}", s.warnings);
+    assert!(
+        s.warnings.iter().any(|w| w.contains("Points")),
+        "{:?}",
+        s.warnings
+    );
 }
 
 #[test]
@@ -115,10 +142,17 @@ fn uv_sets_and_generated_tangents() {
     let mat = &s.materials[m.material as usize];
     assert_eq!(mat.normal_scale, 0.5);
     assert_eq!(m.tangents.len(), m.positions.len());
-    assert_eq!(m.normals.len(), m.positions.len(), "a flat mesh gets its face normals for tangent space");
+    assert_eq!(
+        m.normals.len(),
+        m.positions.len(),
+        "a flat mesh gets its face normals for tangent space"
+    );
     for (t, n) in m.tangents.iter().zip(&m.normals) {
         assert!(close(t.truncate(), Vec3::X), "tangent follows +u: {t}");
-        assert!(close(n.cross(t.truncate()) * t.w, Vec3::Y), "bitangent toward decreasing v");
+        assert!(
+            close(n.cross(t.truncate()) * t.w, Vec3::Y),
+            "bitangent toward decreasing v"
+        );
     }
 }
 
@@ -133,7 +167,10 @@ fn cameras_by_name_with_resolution_and_pose() {
     let rot = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
     g.node(json!({"camera": c0, "translation": [1.0, 2.0, 3.0], "rotation": rot.to_array(), "scale": [3.0, 3.0, 3.0]}), true);
     let parent_child = g.node(json!({"camera": c1}), false);
-    g.node(json!({"translation": [0.0, 5.0, 0.0], "children": [parent_child]}), true);
+    g.node(
+        json!({"translation": [0.0, 5.0, 0.0], "children": [parent_child]}),
+        true,
+    );
     g.node(json!({"camera": c2}), true);
     let s = load(&g, "cameras");
     assert_eq!(s.cameras.len(), 2);
@@ -154,14 +191,29 @@ fn cameras_by_name_with_resolution_and_pose() {
 fn materials_factors_textures_and_extensions() {
     let dir = scratch("materials");
     // 2x1 texture: left texel sRGB 0.5 grey, right texel white; alpha 128.
-    png8(&dir.join("base.png"), 2, 1, &[[128, 128, 128, 128], [255, 255, 255, 255]]);
+    png8(
+        &dir.join("base.png"),
+        2,
+        1,
+        &[[128, 128, 128, 128], [255, 255, 255, 255]],
+    );
     png8(&dir.join("mr.png"), 1, 1, &[[0, 51, 102, 255]]);
     png16(&dir.join("spec16.png"), 1, 1, &[[65535, 32768, 0]]);
     let mut g = Gltf::new();
-    for e in ["KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_emissive_strength", "KHR_texture_transform", "KHR_materials_volume"] {
+    for e in [
+        "KHR_materials_transmission",
+        "KHR_materials_ior",
+        "KHR_materials_specular",
+        "KHR_materials_emissive_strength",
+        "KHR_texture_transform",
+        "KHR_materials_volume",
+    ] {
         g.extension(e, false);
     }
-    let base = g.texture("base.png", Some(json!({"magFilter": 9728, "wrapS": 33071, "wrapT": 33648})));
+    let base = g.texture(
+        "base.png",
+        Some(json!({"magFilter": 9728, "wrapS": 33071, "wrapT": 33648})),
+    );
     let mr = g.texture("mr.png", None);
     let spec = g.texture("spec16.png", None);
     let mat = g.material(json!({
@@ -202,18 +254,38 @@ fn materials_factors_textures_and_extensions() {
     assert!(!m.double_sided);
     assert_eq!(m.alpha_mode, AlphaMode::Mask(0.3));
     let tr = m.base_color_tex.as_ref().unwrap();
-    assert_eq!((tr.offset, tr.rotation, tr.scale), (Vec2::new(0.25, 0.5), 0.5, Vec2::new(2.0, 3.0)));
+    assert_eq!(
+        (tr.offset, tr.rotation, tr.scale),
+        (Vec2::new(0.25, 0.5), 0.5, Vec2::new(2.0, 3.0))
+    );
 
     // Base colour texture: sRGB-decoded colour, linear alpha, sampler state.
     let bt = &s.textures[tr.texture as usize];
     assert_eq!((bt.width, bt.height), (2, 1));
-    assert!((bt.texels[0].x - 0.2158605).abs() < 1e-4, "sRGB 128/255 -> linear: {}", bt.texels[0].x);
-    assert!((bt.texels[0].w - 128.0 / 255.0).abs() < 1e-6, "alpha stays linear");
-    assert_eq!((bt.wrap_s, bt.wrap_t, bt.filter), (WrapMode::ClampToEdge, WrapMode::MirroredRepeat, Filter::Nearest));
+    assert!(
+        (bt.texels[0].x - 0.2158605).abs() < 1e-4,
+        "sRGB 128/255 -> linear: {}",
+        bt.texels[0].x
+    );
+    assert!(
+        (bt.texels[0].w - 128.0 / 255.0).abs() < 1e-6,
+        "alpha stays linear"
+    );
+    assert_eq!(
+        (bt.wrap_s, bt.wrap_t, bt.filter),
+        (
+            WrapMode::ClampToEdge,
+            WrapMode::MirroredRepeat,
+            Filter::Nearest
+        )
+    );
     // Metallic-roughness texture: linear, G = roughness, B = metallic.
     let mt = &s.textures[m.metallic_roughness_tex.as_ref().unwrap().texture as usize];
     assert!((mt.texels[0].y - 0.2).abs() < 1e-6 && (mt.texels[0].z - 0.4).abs() < 1e-6);
-    assert_eq!(m.transmission_tex.as_ref().unwrap().texture, m.metallic_roughness_tex.as_ref().unwrap().texture);
+    assert_eq!(
+        m.transmission_tex.as_ref().unwrap().texture,
+        m.metallic_roughness_tex.as_ref().unwrap().texture
+    );
     // 16-bit specular texture, linear.
     let st = &s.textures[m.specular_tex.as_ref().unwrap().texture as usize];
     assert!((st.texels[0].y - 32768.0 / 65535.0).abs() < 1e-6);
@@ -222,13 +294,24 @@ fn materials_factors_textures_and_extensions() {
     let _ = sp;
 
     let l = s.materials.iter().find(|m| m.name == "lambert").unwrap();
-    assert_eq!(l.specular, 0.0, "specularFactor 0 is a pure Lambertian surface");
+    assert_eq!(
+        l.specular, 0.0,
+        "specularFactor 0 is a pure Lambertian surface"
+    );
     assert_eq!(l.alpha_mode, AlphaMode::Blend);
     assert_eq!(l.metallic, 1.0, "glTF's default metallicFactor");
 
     let warns = s.warnings.join("\n");
-    for needle in ["specularColor", "KHR_materials_volume", "tints transmitted light", "BLEND"] {
-        assert!(warns.contains(needle), "missing warning about {needle}: {warns}");
+    for needle in [
+        "specularColor",
+        "KHR_materials_volume",
+        "tints transmitted light",
+        "BLEND",
+    ] {
+        assert!(
+            warns.contains(needle),
+            "missing warning about {needle}: {warns}"
+        );
     }
 }
 
@@ -243,21 +326,56 @@ fn punctual_lights_convert_at_683_lm_per_w() {
         {"type": "spot", "intensity": 1366.0, "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.4}},
         {"type": "directional", "intensity": 68.3}
     ]}});
-    for (i, t) in [(0, [1.0, 2.0, 3.0]), (1, [0.0, 3.0, 0.0]), (2, [0.0, 0.0, 0.0])] {
-        let rot = if i == 0 { Quat::IDENTITY } else { Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2) };
+    for (i, t) in [
+        (0, [1.0, 2.0, 3.0]),
+        (1, [0.0, 3.0, 0.0]),
+        (2, [0.0, 0.0, 0.0]),
+    ] {
+        let rot = if i == 0 {
+            Quat::IDENTITY
+        } else {
+            Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)
+        };
         g.node(json!({"translation": t, "rotation": rot.to_array(), "extensions": {"KHR_lights_punctual": {"light": i}}}), true);
     }
     let s = load(&g, "lights");
     assert_eq!(s.lights.len(), 3);
-    let Light::Point { position, intensity } = s.lights[0] else { panic!() };
+    let Light::Point {
+        position,
+        intensity,
+    } = s.lights[0]
+    else {
+        panic!()
+    };
     assert!(close(position, Vec3::new(1.0, 2.0, 3.0)));
-    assert!(close(intensity, Vec3::new(1.0, 0.5, 0.25)), "683 cd = 1 W/sr");
-    let Light::Spot { position, direction, intensity, inner_cone, outer_cone } = s.lights[1] else { panic!() };
+    assert!(
+        close(intensity, Vec3::new(1.0, 0.5, 0.25)),
+        "683 cd = 1 W/sr"
+    );
+    let Light::Spot {
+        position,
+        direction,
+        intensity,
+        inner_cone,
+        outer_cone,
+    } = s.lights[1]
+    else {
+        panic!()
+    };
     assert!(close(position, Vec3::new(0.0, 3.0, 0.0)));
-    assert!(close(direction, Vec3::NEG_Y), "a spot points along its local -Z: {direction}");
+    assert!(
+        close(direction, Vec3::NEG_Y),
+        "a spot points along its local -Z: {direction}"
+    );
     assert!(close(intensity, Vec3::splat(2.0)));
     assert_eq!((inner_cone, outer_cone), (0.2, 0.4));
-    let Light::Directional { direction, irradiance } = s.lights[2] else { panic!() };
+    let Light::Directional {
+        direction,
+        irradiance,
+    } = s.lights[2]
+    else {
+        panic!()
+    };
     assert!(close(direction, Vec3::NEG_Y));
     assert!(close(irradiance, Vec3::splat(0.1)), "68.3 lux = 0.1 W/m^2");
 }
@@ -273,7 +391,10 @@ fn extensions_required_and_used() {
     g.extension("KHR_draco_mesh_compression", true);
     let dir = scratch("ext-required");
     let err = load_scene(&g.write(&dir, "e")).unwrap_err();
-    assert!(matches!(&err, LoadError::UnsupportedExtension { name, .. } if name == "KHR_draco_mesh_compression"), "{err}");
+    assert!(
+        matches!(&err, LoadError::UnsupportedExtension { name, .. } if name == "KHR_draco_mesh_compression"),
+        "{err}"
+    );
     assert!(err.to_string().contains("e.gltf"));
 }
 
@@ -288,7 +409,12 @@ fn glb_and_embedded_buffers() {
     let s = load_scene(&glb).unwrap();
     assert_eq!(s.triangle_count(), 1);
     // In memory, without a folder.
-    assert_eq!(load_gltf_from_slice(&g.glb(), None).unwrap().triangle_count(), 1);
+    assert_eq!(
+        load_gltf_from_slice(&g.glb(), None)
+            .unwrap()
+            .triangle_count(),
+        1
+    );
     // A data: URI buffer.
     let mut j = g.json.clone();
     let b64 = base64_encode(&g.bin);
@@ -304,7 +430,9 @@ fn base64_encode(b: &[u8]) -> String {
     const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut s = String::new();
     for c in b.chunks(3) {
-        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
         for i in 0..4 {
             if i <= c.len() {
                 s.push(A[(n >> (18 - 6 * i) & 63) as usize] as char);
@@ -320,7 +448,17 @@ fn base64_encode(b: &[u8]) -> String {
 fn texture_transform_on_normal_texture_and_uv_evaluation() {
     let dir = scratch("tt");
     png8(&dir.join("n.png"), 1, 1, &[[128, 128, 255, 255]]);
-    png8(&dir.join("c.png"), 2, 2, &[[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255], [255, 255, 255, 255]]);
+    png8(
+        &dir.join("c.png"),
+        2,
+        2,
+        &[
+            [255, 0, 0, 255],
+            [0, 255, 0, 255],
+            [0, 0, 255, 255],
+            [255, 255, 255, 255],
+        ],
+    );
     let mut g = Gltf::new();
     g.extension("KHR_texture_transform", false);
     let n = g.texture("n.png", None);
@@ -336,11 +474,18 @@ fn texture_transform_on_normal_texture_and_uv_evaluation() {
     let s = load_scene(&g.write(&dir, "tt")).unwrap();
     let m = &s.materials[0];
     let nt = m.normal_tex.as_ref().unwrap();
-    assert_eq!((nt.offset, nt.scale, nt.texcoord), (Vec2::new(0.5, 0.0), Vec2::splat(4.0), 1));
+    assert_eq!(
+        (nt.offset, nt.scale, nt.texcoord),
+        (Vec2::new(0.5, 0.0), Vec2::splat(4.0), 1)
+    );
     // uv (0.25, 0.25) + offset (0.5, 0) lands in the top-right texel (green), nearest filter.
     let a = m.eval(&s.textures, &[Vec2::new(0.25, 0.25), Vec2::ZERO]);
     let _ = a;
     let t = &s.textures[m.base_color_tex.as_ref().unwrap().texture as usize];
-    let uv = m.base_color_tex.as_ref().unwrap().transform_uv(Vec2::new(0.25, 0.25));
+    let uv = m
+        .base_color_tex
+        .as_ref()
+        .unwrap()
+        .transform_uv(Vec2::new(0.25, 0.25));
     assert_eq!(t.sample(uv), Vec4::new(0.0, 1.0, 0.0, 1.0));
 }

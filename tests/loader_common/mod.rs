@@ -46,7 +46,10 @@ impl Gltf {
         }
         let offset = self.bin.len();
         self.bin.extend_from_slice(bytes);
-        self.push("bufferViews", json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()}))
+        self.push(
+            "bufferViews",
+            json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()}),
+        )
     }
 
     /// Float accessor of `comps` components (VEC2/VEC3/VEC4); returns its index.
@@ -88,7 +91,10 @@ impl Gltf {
     pub fn node(&mut self, node: Value, root: bool) -> usize {
         let i = self.push("nodes", node);
         if root {
-            self.json["scenes"][0]["nodes"].as_array_mut().unwrap().push(json!(i));
+            self.json["scenes"][0]["nodes"]
+                .as_array_mut()
+                .unwrap()
+                .push(json!(i));
         }
         i
     }
@@ -112,7 +118,11 @@ impl Gltf {
     }
 
     pub fn extension(&mut self, name: &str, required: bool) {
-        let key = if required { "extensionsRequired" } else { "extensionsUsed" };
+        let key = if required {
+            "extensionsRequired"
+        } else {
+            "extensionsUsed"
+        };
         if self.json.get(key).is_none() {
             self.json[key] = json!([]);
         }
@@ -139,7 +149,8 @@ impl Gltf {
     /// Write `<name>.gltf` and `<name>.bin` into `dir`; returns the .gltf path.
     pub fn write(&self, dir: &Path, name: &str) -> PathBuf {
         std::fs::write(dir.join(format!("{name}.bin")), &self.bin).unwrap();
-        let j = self.finished_json(json!({"byteLength": self.bin.len(), "uri": format!("{name}.bin")}));
+        let j =
+            self.finished_json(json!({"byteLength": self.bin.len(), "uri": format!("{name}.bin")}));
         let p = dir.join(format!("{name}.gltf"));
         std::fs::write(&p, serde_json::to_vec_pretty(&j).unwrap()).unwrap();
         p

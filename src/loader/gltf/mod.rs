@@ -118,7 +118,9 @@ fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, 
         ctx.warn(format!("extension {ext} is not supported and is ignored"));
     }
     let blob = raw.blob;
-    let doc = gltf::Document::from_json(raw.document.into_json())
+    let json = raw.document.into_json();
+    precheck(&json, file)?;
+    let doc = gltf::Document::from_json(json)
         .map_err(|e| LoadError::invalid(file, format!("invalid glTF: {e}")))?;
 
     // Step 2: buffers.
@@ -151,6 +153,33 @@ fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, 
         ctx.warn(w);
     }
     Ok(ctx.scene)
+}
+
+/// Checks the `gltf` crate's validation needs but does not make itself: its POSITION hook
+/// indexes the accessor list unchecked (and would panic on a bad index).
+fn precheck(json: &gltf::json::Root, file: &Path) -> Result<(), LoadError> {
+    use gltf::json::validation::Checked;
+    for (mi, m) in json.meshes.iter().enumerate() {
+        for (pi, p) in m.primitives.iter().enumerate() {
+            for (sem, acc) in &p.attributes {
+                if acc.value() >= json.accessors.len() {
+                    let name = match sem {
+                        Checked::Valid(s) => s.to_string(),
+                        Checked::Invalid => "?".into(),
+                    };
+                    return Err(LoadError::invalid(
+                        file,
+                        format!(
+                            "mesh {mi} primitive {pi}: attribute {name} names accessor {} of {}",
+                            acc.value(),
+                            json.accessors.len()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 fn load_buffers(
