@@ -1,0 +1,453 @@
+//! A small glTF 2.0 writer (JSON + one .bin buffer), built on serde_json.
+//!
+//! Every attribute gets its own tightly packed buffer view (4-byte aligned), POSITION accessors
+//! carry min/max, indices are u32, and `extensionsUsed` is collected from what was written.
+
+use crate::geom::Mesh;
+use glam::{Mat3, Quat, Vec2, Vec3, Vec4};
+use serde_json::{Map, Value, json};
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// A texture reference with an optional `KHR_texture_transform`.
+#[derive(Clone, Copy, Debug)]
+pub struct Tex {
+    pub index: usize,
+    pub scale: Vec2,
+    pub offset: Vec2,
+    pub rotation: f32,
+}
+
+impl Tex {
+    pub fn tiled(self, sx: f32, sy: f32) -> Tex {
+        Tex {
+            scale: Vec2::new(sx, sy),
+            ..self
+        }
+    }
+    pub fn rotated(self, r: f32) -> Tex {
+        Tex {
+            rotation: r,
+            ..self
+        }
+    }
+    fn json(&self) -> Value {
+        let mut o = json!({ "index": self.index });
+        if self.scale != Vec2::ONE || self.offset != Vec2::ZERO || self.rotation != 0.0 {
+            let mut t = Map::new();
+            t.insert("scale".into(), json!([self.scale.x, self.scale.y]));
+            if self.offset != Vec2::ZERO {
+                t.insert("offset".into(), json!([self.offset.x, self.offset.y]));
+            }
+            if self.rotation != 0.0 {
+                t.insert("rotation".into(), json!(self.rotation));
+            }
+            o["extensions"] = json!({ "KHR_texture_transform": t });
+        }
+        o
+    }
+}
+
+/// An ePBR material as glTF writes it (core metallic-roughness plus the KHR extensions).
+#[derive(Clone, Debug)]
+pub struct Mat {
+    pub name: String,
+    pub base: Vec4,
+    pub base_tex: Option<Tex>,
+    pub metallic: f32,
+    pub roughness: f32,
+    pub mr_tex: Option<Tex>,
+    pub normal_tex: Option<Tex>,
+    pub normal_scale: f32,
+    pub emissive: Vec3,
+    pub emissive_tex: Option<Tex>,
+    pub emissive_strength: f32,
+    pub transmission: f32,
+    pub transmission_tex: Option<Tex>,
+    pub ior: Option<f32>,
+    pub specular: Option<f32>,
+    pub specular_tex: Option<Tex>,
+    pub double_sided: bool,
+}
+
+impl Mat {
+    pub fn new(name: &str, rgb: [f32; 3], roughness: f32, metallic: f32) -> Mat {
+        Mat {
+            name: name.to_string(),
+            base: Vec3::from(rgb).extend(1.0),
+            base_tex: None,
+            metallic,
+            roughness,
+            mr_tex: None,
+            normal_tex: None,
+            normal_scale: 1.0,
+            emissive: Vec3::ZERO,
+            emissive_tex: None,
+            emissive_strength: 1.0,
+            transmission: 0.0,
+            transmission_tex: None,
+            ior: None,
+            specular: None,
+            specular_tex: None,
+            double_sided: false,
+        }
+    }
+
+    /// Thin glass: white (ePBR glass does not tint), transmission 1, ior 1.5.
+    pub fn glass(name: &str, roughness: f32) -> Mat {
+        let mut m = Mat::new(name, [1.0; 3], roughness, 0.0);
+        m.transmission = 1.0;
+        m.ior = Some(1.5);
+        m.double_sided = true;
+        m
+    }
+
+    /// An emitter of radiance `rgb` (split into a factor <= 1 and an emissive strength).
+    pub fn emitter(name: &str, radiance: [f32; 3]) -> Mat {
+        let mut m = Mat::new(name, [0.8; 3], 1.0, 0.0);
+        let r = Vec3::from(radiance);
+        let s = r.max_element().max(1.0);
+        m.emissive = r / s;
+        m.emissive_strength = s;
+        m
+    }
+
+    fn json(&self) -> Value {
+        let mut pbr = json!({
+            "baseColorFactor": [self.base.x, self.base.y, self.base.z, self.base.w],
+            "metallicFactor": self.metallic,
+            "roughnessFactor": self.roughness,
+        });
+        if let Some(t) = &self.base_tex {
+            pbr["baseColorTexture"] = t.json();
+        }
+        if let Some(t) = &self.mr_tex {
+            pbr["metallicRoughnessTexture"] = t.json();
+        }
+        let mut m = json!({ "name": self.name, "pbrMetallicRoughness": pbr });
+        if self.double_sided {
+            m["doubleSided"] = json!(true);
+        }
+        if let Some(t) = &self.normal_tex {
+            let mut j = t.json();
+            if self.normal_scale != 1.0 {
+                j["scale"] = json!(self.normal_scale);
+            }
+            m["normalTexture"] = j;
+        }
+        if self.emissive != Vec3::ZERO {
+            m["emissiveFactor"] = json!([self.emissive.x, self.emissive.y, self.emissive.z]);
+        }
+        if let Some(t) = &self.emissive_tex {
+            m["emissiveTexture"] = t.json();
+        }
+        let mut ext = Map::new();
+        if self.emissive_strength != 1.0 {
+            ext.insert(
+                "KHR_materials_emissive_strength".into(),
+                json!({ "emissiveStrength": self.emissive_strength }),
+            );
+        }
+        if self.transmission > 0.0 {
+            let mut t = json!({ "transmissionFactor": self.transmission });
+            if let Some(tx) = &self.transmission_tex {
+                t["transmissionTexture"] = tx.json();
+            }
+            ext.insert("KHR_materials_transmission".into(), t);
+        }
+        if let Some(ior) = self.ior {
+            ext.insert("KHR_materials_ior".into(), json!({ "ior": ior }));
+        }
+        if self.specular.is_some() || self.specular_tex.is_some() {
+            let mut s = json!({ "specularFactor": self.specular.unwrap_or(1.0) });
+            if let Some(tx) = &self.specular_tex {
+                s["specularTexture"] = tx.json();
+            }
+            ext.insert("KHR_materials_specular".into(), s);
+        }
+        if !ext.is_empty() {
+            m["extensions"] = Value::Object(ext);
+        }
+        m
+    }
+}
+
+#[derive(Default)]
+pub struct Doc {
+    bin: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+    meshes: Vec<Value>,
+    nodes: Vec<Value>,
+    materials: Vec<Value>,
+    textures: Vec<Value>,
+    images: Vec<String>,
+    cameras: Vec<Value>,
+    lights: Vec<Value>,
+    ext_used: BTreeSet<String>,
+}
+
+fn collect_extensions(v: &Value, out: &mut BTreeSet<String>) {
+    match v {
+        Value::Object(o) => {
+            for (k, x) in o {
+                if k == "extensions"
+                    && let Value::Object(e) = x
+                {
+                    out.extend(e.keys().cloned());
+                }
+                collect_extensions(x, out);
+            }
+        }
+        Value::Array(a) => a.iter().for_each(|x| collect_extensions(x, out)),
+        _ => {}
+    }
+}
+
+/// Rotation that turns local -Z into `dir` with local +Y as close to `up` as possible.
+pub fn look_rotation(dir: Vec3, up: Vec3) -> Quat {
+    let f = dir.normalize();
+    let r = f
+        .cross(up)
+        .try_normalize()
+        .unwrap_or_else(|| f.any_orthonormal_vector());
+    let u = r.cross(f);
+    Quat::from_mat3(&Mat3::from_cols(r, u, -f)).normalize()
+}
+
+fn round(x: f32) -> f32 {
+    // Keep the JSON short and stable: 6 significant digits.
+    if x == 0.0 {
+        return 0.0;
+    }
+    let p = 10f32.powi(5 - x.abs().log10().floor() as i32);
+    (x * p).round() / p
+}
+
+impl Doc {
+    fn view(&mut self, bytes: &[u8], target: u32) -> usize {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let off = self.bin.len();
+        self.bin.extend_from_slice(bytes);
+        self.views.push(
+            json!({ "buffer": 0, "byteOffset": off, "byteLength": bytes.len(), "target": target }),
+        );
+        self.views.len() - 1
+    }
+
+    fn float_accessor(&mut self, data: &[f32], comps: usize, ty: &str, minmax: bool) -> usize {
+        let bytes: Vec<u8> = data.iter().flat_map(|f| f.to_le_bytes()).collect();
+        let v = self.view(&bytes, 34962);
+        let mut a = json!({ "bufferView": v, "componentType": 5126, "count": data.len() / comps, "type": ty });
+        if minmax {
+            let mut lo = vec![f32::INFINITY; comps];
+            let mut hi = vec![f32::NEG_INFINITY; comps];
+            for c in data.chunks(comps) {
+                for k in 0..comps {
+                    lo[k] = lo[k].min(c[k]);
+                    hi[k] = hi[k].max(c[k]);
+                }
+            }
+            a["min"] = json!(lo);
+            a["max"] = json!(hi);
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    /// Write the vertex data of `m` once; returns the primitive's attribute/indices JSON.
+    pub fn geometry(&mut self, m: &Mesh, tangents: bool) -> Value {
+        assert!(
+            crate::geom::winding_agrees(m),
+            "winding disagrees with normals"
+        );
+        let p: Vec<f32> = m.pos.iter().flat_map(|v| v.to_array()).collect();
+        let n: Vec<f32> = m.nrm.iter().flat_map(|v| v.to_array()).collect();
+        let t: Vec<f32> = m.uv.iter().flat_map(|v| v.to_array()).collect();
+        let pa = self.float_accessor(&p, 3, "VEC3", true);
+        let na = self.float_accessor(&n, 3, "VEC3", false);
+        let ta = self.float_accessor(&t, 2, "VEC2", false);
+        let mut attrs = json!({ "POSITION": pa, "NORMAL": na, "TEXCOORD_0": ta });
+        if tangents {
+            let g: Vec<f32> = m.tangents().iter().flat_map(|v| v.to_array()).collect();
+            attrs["TANGENT"] = json!(self.float_accessor(&g, 4, "VEC4", false));
+        }
+        let ib: Vec<u8> = m.idx.iter().flat_map(|i| i.to_le_bytes()).collect();
+        let iv = self.view(&ib, 34963);
+        self.accessors.push(json!({ "bufferView": iv, "componentType": 5125, "count": m.idx.len(), "type": "SCALAR" }));
+        json!({ "attributes": attrs, "indices": self.accessors.len() - 1, "mode": 4 })
+    }
+
+    pub fn material(&mut self, m: &Mat) -> usize {
+        let j = m.json();
+        collect_extensions(&j, &mut self.ext_used);
+        self.materials.push(j);
+        self.materials.len() - 1
+    }
+
+    /// A texture from an image file in the scene folder (deduplicated by uri); one shared
+    /// repeat/linear sampler.
+    pub fn texture(&mut self, uri: &str) -> Tex {
+        let img = match self.images.iter().position(|u| u == uri) {
+            Some(i) => i,
+            None => {
+                self.images.push(uri.to_string());
+                self.images.len() - 1
+            }
+        };
+        self.textures.push(json!({ "sampler": 0, "source": img }));
+        Tex {
+            index: self.textures.len() - 1,
+            scale: Vec2::ONE,
+            offset: Vec2::ZERO,
+            rotation: 0.0,
+        }
+    }
+
+    /// A mesh of one or more primitives (geometry JSON from [`Doc::geometry`], material).
+    pub fn mesh(&mut self, name: &str, prims: &[(Value, usize)]) -> usize {
+        let p: Vec<Value> = prims
+            .iter()
+            .map(|(g, mat)| {
+                let mut g = g.clone();
+                g["material"] = json!(mat);
+                g
+            })
+            .collect();
+        self.meshes.push(json!({ "name": name, "primitives": p }));
+        self.meshes.len() - 1
+    }
+
+    /// Convenience: one mesh, one material, a node at the origin.
+    pub fn object(&mut self, name: &str, m: &Mesh, mat: usize, tangents: bool) -> usize {
+        let g = self.geometry(m, tangents);
+        let mesh = self.mesh(name, &[(g, mat)]);
+        self.node(json!({ "name": name, "mesh": mesh }))
+    }
+
+    pub fn node(&mut self, n: Value) -> usize {
+        collect_extensions(&n, &mut self.ext_used);
+        self.nodes.push(n);
+        self.nodes.len() - 1
+    }
+
+    pub fn node_at(&mut self, name: &str, mesh: usize, t: Vec3) -> usize {
+        self.node(json!({ "name": name, "mesh": mesh, "translation": [t.x, t.y, t.z] }))
+    }
+
+    fn trs(t: Vec3, r: Quat) -> (Value, Value) {
+        (
+            json!([round(t.x), round(t.y), round(t.z)]),
+            json!([round(r.x), round(r.y), round(r.z), round(r.w)]),
+        )
+    }
+
+    /// A perspective camera at `eye` looking at `target` (+Y up).
+    pub fn camera(
+        &mut self,
+        name: &str,
+        eye: Vec3,
+        target: Vec3,
+        yfov_deg: f32,
+        aspect: f32,
+    ) -> usize {
+        self.cameras.push(json!({
+            "name": name,
+            "type": "perspective",
+            "perspective": { "yfov": yfov_deg.to_radians(), "aspectRatio": aspect, "znear": 0.05, "zfar": 100.0 }
+        }));
+        let (t, r) = Self::trs(eye, look_rotation(target - eye, Vec3::Y));
+        let c = self.cameras.len() - 1;
+        self.node(json!({ "name": name, "camera": c, "translation": t, "rotation": r }))
+    }
+
+    fn light(&mut self, name: &str, l: Value, pos: Vec3, dir: Vec3) -> usize {
+        let mut l = l;
+        l["name"] = json!(name);
+        self.lights.push(l);
+        let i = self.lights.len() - 1;
+        let (t, r) = Self::trs(
+            pos,
+            look_rotation(dir, if dir.y.abs() > 0.99 { Vec3::Z } else { Vec3::Y }),
+        );
+        self.node(json!({
+            "name": name, "translation": t, "rotation": r,
+            "extensions": { "KHR_lights_punctual": { "light": i } }
+        }))
+    }
+
+    /// A point light; `candela` is its luminous intensity (glTF units).
+    pub fn point_light(&mut self, name: &str, pos: Vec3, color: [f32; 3], candela: f32) -> usize {
+        self.light(
+            name,
+            json!({ "type": "point", "color": color, "intensity": candela }),
+            pos,
+            -Vec3::Y,
+        )
+    }
+
+    /// A spot light pointing along `dir`; cone half-angles in degrees.
+    pub fn spot_light(
+        &mut self,
+        name: &str,
+        pos: Vec3,
+        dir: Vec3,
+        color: [f32; 3],
+        candela: f32,
+        inner: f32,
+        outer: f32,
+    ) -> usize {
+        let spot =
+            json!({ "innerConeAngle": inner.to_radians(), "outerConeAngle": outer.to_radians() });
+        self.light(
+            name,
+            json!({ "type": "spot", "color": color, "intensity": candela, "spot": spot }),
+            pos,
+            dir,
+        )
+    }
+
+    /// Write `<stem>.gltf` and `<stem>.bin` into `dir`; all nodes are roots of scene 0.
+    pub fn write(&self, dir: &Path, stem: &str) -> std::io::Result<()> {
+        let mut root = json!({
+            "asset": { "version": "2.0", "generator": "epbr make_scenes" },
+            "scene": 0,
+            "scenes": [{ "name": stem, "nodes": (0..self.nodes.len()).collect::<Vec<_>>() }],
+            "nodes": self.nodes,
+            "meshes": self.meshes,
+            "materials": self.materials,
+            "accessors": self.accessors,
+            "bufferViews": self.views,
+            "buffers": [{ "uri": format!("{stem}.bin"), "byteLength": self.bin.len() }],
+        });
+        if !self.textures.is_empty() {
+            root["textures"] = json!(self.textures);
+            root["images"] = json!(
+                self.images
+                    .iter()
+                    .map(|u| json!({ "uri": u }))
+                    .collect::<Vec<_>>()
+            );
+            root["samplers"] =
+                json!([{ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }]);
+        }
+        if !self.cameras.is_empty() {
+            root["cameras"] = json!(self.cameras);
+        }
+        let mut used = self.ext_used.clone();
+        if !self.lights.is_empty() {
+            root["extensions"] = json!({ "KHR_lights_punctual": { "lights": self.lights } });
+            used.insert("KHR_lights_punctual".into());
+        }
+        if !used.is_empty() {
+            root["extensionsUsed"] = json!(used.iter().collect::<Vec<_>>());
+        }
+        std::fs::write(
+            dir.join(format!("{stem}.gltf")),
+            serde_json::to_string_pretty(&root)? + "\n",
+        )?;
+        std::fs::write(dir.join(format!("{stem}.bin")), &self.bin)
+    }
+}
