@@ -290,8 +290,20 @@ fn materials_factors_textures_and_extensions() {
     let st = &s.textures[m.specular_tex.as_ref().unwrap().texture as usize];
     assert!((st.texels[0].y - 32768.0 / 65535.0).abs() < 1e-6);
     // The evaluated parameters at uv where the transform maps to the left texel.
+    // uv (0, 0) maps to offset (0.25, 0.5): the left texel, nearest filter.
     let sp = m.eval(&s.textures, &[Vec2::ZERO, Vec2::ZERO]);
-    let _ = sp;
+    assert!(
+        (sp.params.albedo.x - 0.5 * 0.2158605).abs() < 1e-4,
+        "{}",
+        sp.params.albedo
+    );
+    assert!((sp.params.roughness - 0.8 * 0.2).abs() < 1e-5);
+    assert!((sp.params.transparency - 0.7 * 0.0).abs() < 1e-6);
+    assert!(
+        (sp.params.specular - 0.25).abs() < 1e-6,
+        "specular x texture A (opaque)"
+    );
+    assert!((sp.emission - Vec3::new(4.0, 2.0, 1.0)).length() < 1e-6);
 
     let l = s.materials.iter().find(|m| m.name == "lambert").unwrap();
     assert_eq!(
@@ -480,7 +492,8 @@ fn texture_transform_on_normal_texture_and_uv_evaluation() {
     );
     // uv (0.25, 0.25) + offset (0.5, 0) lands in the top-right texel (green), nearest filter.
     let a = m.eval(&s.textures, &[Vec2::new(0.25, 0.25), Vec2::ZERO]);
-    let _ = a;
+    assert_eq!(a.params.albedo, Vec3::new(0.0, 1.0, 0.0));
+    assert!(a.normal_ts.is_some());
     let t = &s.textures[m.base_color_tex.as_ref().unwrap().texture as usize];
     let uv = m
         .base_color_tex
@@ -488,4 +501,24 @@ fn texture_transform_on_normal_texture_and_uv_evaluation() {
         .unwrap()
         .transform_uv(Vec2::new(0.25, 0.25));
     assert_eq!(t.sample(uv), Vec4::new(0.0, 1.0, 0.0, 1.0));
+}
+
+#[test]
+fn fuzz_seeds_load_in_memory() {
+    let seeds = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds/gltf_load");
+    for name in ["tri.gltf", "rich.gltf", "rich.glb"] {
+        let bytes = std::fs::read(seeds.join(name)).unwrap();
+        let s = load_gltf_from_slice(&bytes, None).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(s.triangle_count() >= 1, "{name}");
+        if name.starts_with("rich") {
+            assert_eq!(s.triangle_count(), 2);
+            assert_eq!(
+                s.textures.len(),
+                2,
+                "{name}: sRGB base colour; MR and normal share one linear decode"
+            );
+            assert_eq!(s.lights.len(), 1);
+            assert_eq!((s.cameras[0].width, s.cameras[0].height), (1080, 720));
+        }
+    }
 }

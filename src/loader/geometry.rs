@@ -113,7 +113,8 @@ pub fn clean(mesh: &mut Mesh) -> Dropped {
         if a == b
             || b == c
             || a == c
-            || !(cross.length_squared() > 1e-14 * scale * scale)
+            || cross.length_squared().partial_cmp(&(1e-14 * scale * scale))
+                != Some(std::cmp::Ordering::Greater)
             || !cross.is_finite()
         {
             dropped.degenerate += 1;
@@ -279,7 +280,7 @@ pub fn generate_tangents(mesh: &mut Mesh, set: u32) -> bool {
         let d1 = (uvs[b] - uvs[a]) * Vec2::new(1.0, -1.0);
         let d2 = (uvs[c] - uvs[a]) * Vec2::new(1.0, -1.0);
         let det = d1.x * d2.y - d2.x * d1.y;
-        if !(det.abs() > 1e-20) {
+        if det.abs().partial_cmp(&1e-20) != Some(std::cmp::Ordering::Greater) {
             continue;
         }
         let r = 1.0 / det;

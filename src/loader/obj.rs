@@ -68,11 +68,10 @@ pub fn load_obj(
             Err(e) => return fail(e),
         };
         mtl_files.borrow_mut().push(full.clone());
-        tobj::load_mtl_buf(&mut Cursor::new(data)).map_err(|e| {
+        tobj::load_mtl_buf(&mut Cursor::new(data)).inspect_err(|e| {
             mtl_error
                 .borrow_mut()
                 .get_or_insert(LoadError::invalid(&full, format!("malformed MTL: {e}")));
-            e
         })
     };
     let (models, materials) = tobj::load_obj_buf(&mut Cursor::new(&bytes), &opts, loader)

@@ -41,7 +41,7 @@ impl Gltf {
     }
 
     fn view(&mut self, bytes: &[u8]) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -160,11 +160,11 @@ impl Gltf {
     pub fn glb(&self) -> Vec<u8> {
         let j = self.finished_json(json!({"byteLength": self.bin.len()}));
         let mut js = serde_json::to_vec(&j).unwrap();
-        while js.len() % 4 != 0 {
+        while !js.len().is_multiple_of(4) {
             js.push(b' ');
         }
         let mut bin = self.bin.clone();
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let total = 12 + 8 + js.len() + 8 + bin.len();

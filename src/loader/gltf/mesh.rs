@@ -131,7 +131,7 @@ fn decode(
         Some(a) => read_indices(&a, bufs, &file)?,
         None => (0..positions.len() as u32).collect(),
     };
-    if mode == Mode::Triangles && idx.len() % 3 != 0 {
+    if mode == Mode::Triangles && !idx.len().is_multiple_of(3) {
         ctx.warn(format!(
             "mesh `{name}`: {} indices is not a multiple of 3; the last {} ignored",
             idx.len(),
