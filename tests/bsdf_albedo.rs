@@ -38,7 +38,12 @@ fn albedo(bsdf: &Bsdf, wo: Vec3, n: usize, seed: u32) -> (Vec3, f64) {
 
 /// Albedo by quadrature of eval |cos| over the sphere (independent of sampling), one channel.
 fn albedo_quadrature(bsdf: &Bsdf, wo: Vec3, channel: usize) -> f64 {
-    let res = Resolution { u_bins: 32, v_bins: 32, gauss: 4, subdiv: 2 };
+    let res = Resolution {
+        u_bins: 32,
+        v_bins: 32,
+        gauss: 4,
+        subdiv: 2,
+    };
     let f = |w: DVec3| {
         let wi = w.as_vec3();
         (bsdf.eval(wo, wi)[channel] * wi.z.abs()) as f64
@@ -58,7 +63,10 @@ fn diffuse_alone_equals_albedo() {
         assert!((mc - a).abs().max_element() < 1e-3, "theta {th}: {mc}");
         for c in 0..3 {
             let q = albedo_quadrature(&bsdf, wo, c);
-            assert!((q - a[c] as f64).abs() < 2e-3, "theta {th} channel {c}: {q}");
+            assert!(
+                (q - a[c] as f64).abs() < 2e-3,
+                "theta {th} channel {c}: {q}"
+            );
         }
     }
 }
@@ -70,9 +78,17 @@ fn glossy_lobes_alone_are_at_most_one() {
     let mut configs = Vec::new();
     for &r in &[0.035, 0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0] {
         for &th in &THETA {
-            configs.push(("specular (white metal)", BsdfParams::new(Vec3::ONE, r, 1.0, 0.0, 1.5, 1.0), th));
+            configs.push((
+                "specular (white metal)",
+                BsdfParams::new(Vec3::ONE, r, 1.0, 0.0, 1.5, 1.0),
+                th,
+            ));
             for eta in [1.0, 1.5, 2.0] {
-                configs.push(("transmission (t=1, k_s=0)", BsdfParams::new(Vec3::ONE, r, 0.0, 1.0, eta, 0.0), th));
+                configs.push((
+                    "transmission (t=1, k_s=0)",
+                    BsdfParams::new(Vec3::ONE, r, 0.0, 1.0, eta, 0.0),
+                    th,
+                ));
             }
         }
     }
@@ -86,12 +102,29 @@ fn glossy_lobes_alone_are_at_most_one() {
             (name, mean.max_element(), se)
         })
         .collect();
-    let worst = results.iter().max_by(|a, b| a.1.partial_cmp(&b.1).unwrap()).unwrap();
-    println!("worst single-lobe albedo: {:.4} +- {:.4} ({})", worst.1, worst.2, worst.0);
-    let over: Vec<_> = results.iter().filter(|r| r.1 as f64 > 1.0 + 4.0 * r.2 + 1e-3).collect();
-    assert!(over.is_empty(), "lobes reflecting more than they receive: {over:#?}");
+    let worst = results
+        .iter()
+        .max_by(|a, b| a.1.partial_cmp(&b.1).unwrap())
+        .unwrap();
+    println!(
+        "worst single-lobe albedo: {:.4} +- {:.4} ({})",
+        worst.1, worst.2, worst.0
+    );
+    let over: Vec<_> = results
+        .iter()
+        .filter(|r| r.1 as f64 > 1.0 + 4.0 * r.2 + 1e-3)
+        .collect();
+    assert!(
+        over.is_empty(),
+        "lobes reflecting more than they receive: {over:#?}"
+    );
     // The metal lobe at normal incidence is close to 1 (the Schlick G loses little there).
-    let normal = results.iter().find(|r| r.0.starts_with("specular") && r.0.contains("r=0.2 ") && r.0.ends_with("theta_o=0")).unwrap();
+    let normal = results
+        .iter()
+        .find(|r| {
+            r.0.starts_with("specular") && r.0.contains("r=0.2 ") && r.0.ends_with("theta_o=0")
+        })
+        .unwrap();
     assert!(normal.1 > 0.95, "{normal:?}");
 }
 
@@ -110,11 +143,17 @@ fn smooth_glass_pane_is_exactly_one() {
             let tran = bsdf.sample(wo, 0.999_999, Vec2::splat(0.5)).unwrap();
             assert_eq!((refl.lobe, tran.lobe), (Lobe::Specular, Lobe::Transmission));
             let total = refl.pdf * refl.weight + tran.pdf * tran.weight;
-            assert!((total - Vec3::ONE).abs().max_element() < 1e-5, "eta {eta} theta {th}: {total}");
+            assert!(
+                (total - Vec3::ONE).abs().max_element() < 1e-5,
+                "eta {eta} theta {th}: {total}"
+            );
             // And by sampling, as a renderer would.
             let (mc, _) = albedo(&bsdf, wo, 20_000, 7);
             let sigma = 0.02; // weights are F/p and (1-F)/p, their spread is bounded
-            assert!((mc - Vec3::ONE).abs().max_element() < sigma, "eta {eta} theta {th}: {mc}");
+            assert!(
+                (mc - Vec3::ONE).abs().max_element() < sigma,
+                "eta {eta} theta {th}: {mc}"
+            );
         }
     }
 }
@@ -129,7 +168,10 @@ fn delta_lobe_weights() {
     let a = Vec3::new(0.9, 0.6, 0.3);
     let cases = [
         ("dielectric", BsdfParams::new(a, 0.0, 0.0, 0.0, 1.5, 1.0)),
-        ("dielectric k_s=0.4", BsdfParams::new(a, 0.02, 0.0, 0.0, 1.33, 0.4)),
+        (
+            "dielectric k_s=0.4",
+            BsdfParams::new(a, 0.02, 0.0, 0.0, 1.33, 0.4),
+        ),
         ("metal", BsdfParams::new(a, 0.0, 1.0, 0.0, 1.5, 0.2)),
         ("pane t=0.5", BsdfParams::new(a, 0.0, 0.0, 0.5, 1.5, 0.6)),
         ("glass eta=2", BsdfParams::new(a, 0.03, 0.0, 1.0, 2.0, 1.0)),
@@ -146,7 +188,9 @@ fn delta_lobe_weights() {
             let mut seen = [false; 3];
             for i in 0..200 {
                 let u_lobe = (i as f32 + 0.5) / 200.0;
-                let Some(s) = bsdf.sample(wo, u_lobe, Vec2::new(0.3, 0.7)) else { continue };
+                let Some(s) = bsdf.sample(wo, u_lobe, Vec2::new(0.3, 0.7)) else {
+                    continue;
+                };
                 let ctx = format!("{name} theta {th}: {s:?}");
                 match s.lobe {
                     Lobe::Diffuse => {
@@ -156,23 +200,41 @@ fn delta_lobe_weights() {
                     Lobe::Specular => {
                         seen[1] = true;
                         assert!(s.delta, "{ctx}");
-                        assert!((s.wi - Vec3::new(-wo.x, -wo.y, wo.z)).length() < 1e-6, "{ctx}");
-                        assert!((s.weight * s.pdf - ks * f).abs().max_element() < 1e-5, "{ctx}");
+                        assert!(
+                            (s.wi - Vec3::new(-wo.x, -wo.y, wo.z)).length() < 1e-6,
+                            "{ctx}"
+                        );
+                        assert!(
+                            (s.weight * s.pdf - ks * f).abs().max_element() < 1e-5,
+                            "{ctx}"
+                        );
                     }
                     Lobe::Transmission => {
                         seen[2] = true;
                         assert!(s.delta, "{ctx}");
                         assert_eq!(s.wi, -wo, "{ctx}");
                         let want = p.transparency * (Vec3::ONE - f);
-                        assert!((s.weight * s.pdf - want).abs().max_element() < 1e-5, "{ctx}");
+                        assert!(
+                            (s.weight * s.pdf - want).abs().max_element() < 1e-5,
+                            "{ctx}"
+                        );
                         let tr = bsdf.smooth_transmittance(wo.z).unwrap();
                         assert!((tr - want).abs().max_element() < 1e-6, "{ctx}");
-                        assert!((bsdf.smooth_transmittance(-wo.z).unwrap() - tr).abs().max_element() < 1e-7);
+                        assert!(
+                            (bsdf.smooth_transmittance(-wo.z).unwrap() - tr)
+                                .abs()
+                                .max_element()
+                                < 1e-7
+                        );
                         assert_eq!(bsdf.transmission_probability(wo), s.pdf, "{ctx}");
                     }
                 }
             }
-            assert_eq!(seen[0], p.transparency < 1.0 && p.metallic < 1.0, "{name} {seen:?}");
+            assert_eq!(
+                seen[0],
+                p.transparency < 1.0 && p.metallic < 1.0,
+                "{name} {seen:?}"
+            );
             assert!(seen[1], "{name}: mirror never sampled");
             assert_eq!(seen[2], p.transparency > 0.0, "{name} {seen:?}");
         }
@@ -202,16 +264,18 @@ fn delta_limit_is_continuous() {
             let mut delta = Vec3::ZERO;
             let mut lobes = Vec::new();
             for u_lobe in [0.0, 0.999_999] {
-                if let Some(s) = smooth.sample(wo, u_lobe, Vec2::splat(0.5)) {
-                    if !lobes.contains(&s.lobe) {
-                        lobes.push(s.lobe);
-                        delta += s.weight * s.pdf;
-                    }
+                let s = smooth.sample(wo, u_lobe, Vec2::splat(0.5)).unwrap();
+                if !lobes.contains(&s.lobe) {
+                    lobes.push(s.lobe);
+                    delta += s.weight * s.pdf;
                 }
             }
             let (mc, se) = albedo(&rough, wo, 50_000, 3);
             let rel = (mc - delta).abs().max_element() / delta.max_element();
-            assert!(rel < 0.01 + 4.0 * se as f32, "m={m} t={t} theta {th}: rough {mc} delta {delta}");
+            assert!(
+                rel < 0.01 + 4.0 * se as f32,
+                "m={m} t={t} theta {th}: rough {mc} delta {delta}"
+            );
         }
     }
 }
@@ -242,7 +306,9 @@ fn worst_mixture_albedo() {
         })
         .collect();
     let white = |r: &&(BsdfParams, f64, f32, f64)| r.0.metallic == 0.0 && r.0.transparency == 0.0;
-    let by_albedo = |a: &&(BsdfParams, f64, f32, f64), b: &&(BsdfParams, f64, f32, f64)| a.2.partial_cmp(&b.2).unwrap();
+    let by_albedo = |a: &&(BsdfParams, f64, f32, f64), b: &&(BsdfParams, f64, f32, f64)| {
+        a.2.partial_cmp(&b.2).unwrap()
+    };
     let worst_white = results.iter().filter(white).max_by(by_albedo).unwrap();
     let worst_all = results.iter().max_by(by_albedo).unwrap();
     println!("white dielectric (eta 1.5) albedo, rows r, columns theta_o {thetas:?}");
@@ -262,14 +328,29 @@ fn worst_mixture_albedo() {
     };
     println!("worst white dielectric albedo: {}", show(worst_white));
     println!("worst albedo over the grid:    {}", show(worst_all));
+    for (m, t) in [(0.0, 0.5), (0.0, 1.0), (1.0, 0.0)] {
+        let worst = results
+            .iter()
+            .filter(|x| x.0.metallic == m && x.0.transparency == t)
+            .max_by(by_albedo)
+            .unwrap();
+        println!("worst with m={m} t={t}: {}", show(worst));
+    }
     let at_quoted = results
         .iter()
         .find(|x| white(x) && x.0.roughness == 0.1 && x.0.ior == 1.5 && x.1 == 89.0)
         .unwrap();
-    println!("white dielectric at 89 deg, r=0.1, eta=1.5: {}", show(at_quoted));
+    println!(
+        "white dielectric at 89 deg, r=0.1, eta=1.5: {}",
+        show(at_quoted)
+    );
     // The model as printed gains energy at grazing angles, but boundedly; transparent and
     // metallic configurations must not (their lobes are each <= 1 and do not overlap much).
-    assert!(worst_white.2 > 1.2 && worst_white.2 < 2.0, "{}", show(worst_white));
+    assert!(
+        worst_white.2 > 1.2 && worst_white.2 < 2.0,
+        "{}",
+        show(worst_white)
+    );
     // Agreement with the independent implementation quoted by the spec.
     assert!((at_quoted.2 - 1.57).abs() < 0.03, "{}", show(at_quoted));
     for x in results.iter().filter(|x| !white(x)) {

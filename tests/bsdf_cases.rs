@@ -21,7 +21,10 @@ fn parameter_rules() {
     // t > 0 forces m = 0; clamping; invalid ior falls back to 1.5.
     let p = BsdfParams::new(Vec3::new(2.0, -1.0, f32::NAN), 1.5, 1.0, 0.2, 0.5, 3.0);
     assert_eq!(p.albedo, Vec3::new(1.0, 0.0, 0.0));
-    assert_eq!((p.roughness, p.metallic, p.transparency, p.ior, p.specular), (1.0, 0.0, 0.2, 1.5, 1.0));
+    assert_eq!(
+        (p.roughness, p.metallic, p.transparency, p.ior, p.specular),
+        (1.0, 0.0, 0.2, 1.5, 1.0)
+    );
     assert_eq!(roughness_to_alpha(0.5), 0.25);
     assert!((alpha_t(0.25, 1.5) - 0.25 * (0.65 * 1.5 - 0.35)).abs() < 1e-7);
     assert_eq!(alpha_t(0.0, 1.5), 1e-4);
@@ -72,7 +75,12 @@ fn kernel_known_values() {
 #[test]
 fn special_cases() {
     let a = Vec3::new(0.9, 0.5, 0.1);
-    let k = Kernels { diffuse: 0.3, s1: 2.0, s2: 0.5, q: 1.5 };
+    let k = Kernels {
+        diffuse: 0.3,
+        s1: 2.0,
+        s2: 0.5,
+        q: 1.5,
+    };
     // Dielectric: F0 = F0_eta, f = a diffuse + (F0 s1 + s2), no transmission.
     let d = Bsdf::new(&BsdfParams::new(a, 0.4, 0.0, 0.0, 1.5, 1.0));
     assert!((d.f0() - Vec3::splat(0.04)).abs().max_element() < 1e-6);
@@ -81,9 +89,17 @@ fn special_cases() {
     // Metal: F0 = a, no diffuse, k_s ignored (effective weight 1).
     let m = Bsdf::new(&BsdfParams::new(a, 0.4, 1.0, 0.0, 1.5, 0.0));
     assert_eq!(m.f0(), a);
-    assert!((m.combine(&k) - (a * 2.0 + Vec3::splat(0.5))).abs().max_element() < 1e-6);
+    assert!(
+        (m.combine(&k) - (a * 2.0 + Vec3::splat(0.5)))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
     let (wo, wi) = (dir(30.0, 0.0), dir(50.0, 2.0));
-    assert!(m.eval_kernels(wo, wi).diffuse > 0.0, "the kernel stays (E is defined on metals)");
+    assert!(
+        m.eval_kernels(wo, wi).diffuse > 0.0,
+        "the kernel stays (E is defined on metals)"
+    );
     // Glass: m forced to 0, F0 = F0_eta, no diffuse, transmission t (1 - F0) q.
     let g = Bsdf::new(&BsdfParams::new(a, 0.4, 1.0, 1.0, 1.5, 1.0));
     assert_eq!(g.params.metallic, 0.0);
@@ -106,7 +122,14 @@ fn reciprocity_per_lobe() {
     let mut rng = Sampler::new(9, 0, 0);
     for &r in &[0.05f32, 0.2, 0.5, 1.0] {
         for &eta in &[1.2f32, 1.5, 2.0] {
-            let bsdf = Bsdf::new(&BsdfParams::new(Vec3::new(0.7, 0.4, 0.2), r, 0.0, 0.5, eta, 0.8));
+            let bsdf = Bsdf::new(&BsdfParams::new(
+                Vec3::new(0.7, 0.4, 0.2),
+                r,
+                0.0,
+                0.5,
+                eta,
+                0.8,
+            ));
             for _ in 0..500 {
                 let a = epbr::math::warp::square_to_cosine_hemisphere(rng.next_2d());
                 let b = epbr::math::warp::square_to_cosine_hemisphere(rng.next_2d());
@@ -119,7 +142,10 @@ fn reciprocity_per_lobe() {
                 }
                 let bt = -b; // below the surface
                 let (t1, t2) = (bsdf.eval_kernels(a, bt).q, bsdf.eval_kernels(-bt, -a).q);
-                assert!(t1 > 0.0 && close(t1, t2, 2e-4), "r={r} {a} {bt}: {t1} vs {t2}");
+                assert!(
+                    t1 > 0.0 && close(t1, t2, 2e-4),
+                    "r={r} {a} {bt}: {t1} vs {t2}"
+                );
             }
         }
     }
@@ -129,7 +155,12 @@ fn reciprocity_per_lobe() {
 fn invalid_input_conventions() {
     let bsdf = Bsdf::new(&BsdfParams::new(Vec3::ONE, 0.5, 0.0, 0.5, 1.5, 1.0));
     let wi = dir(30.0, 1.0);
-    for wo in [-Vec3::Z, Vec3::X, Vec3::new(0.0, 0.0, f32::NAN), dir(100.0, 0.2)] {
+    for wo in [
+        -Vec3::Z,
+        Vec3::X,
+        Vec3::new(0.0, 0.0, f32::NAN),
+        dir(100.0, 0.2),
+    ] {
         assert_eq!(bsdf.eval_kernels(wo, wi), Kernels::default(), "{wo}");
         assert_eq!(bsdf.eval(wo, wi), Vec3::ZERO);
         assert_eq!(bsdf.pdf(wo, wi), 0.0);
@@ -144,10 +175,18 @@ fn invalid_input_conventions() {
     // A sample never carries NaN, even at the horizon and at the corners of the square.
     for &th in &[0.0f32, 89.9, 89.999] {
         let wo = dir(th, 0.4);
-        for u in [Vec2::ZERO, Vec2::new(0.999_999, 0.0), Vec2::splat(0.999_999), Vec2::new(0.0, 0.5)] {
+        for u in [
+            Vec2::ZERO,
+            Vec2::new(0.999_999, 0.0),
+            Vec2::splat(0.999_999),
+            Vec2::new(0.0, 0.5),
+        ] {
             for u_lobe in [0.0, 0.5, 0.999_999] {
                 if let Some(s) = bsdf.sample(wo, u_lobe, u) {
-                    assert!(s.weight.is_finite() && s.pdf > 0.0 && s.wi.is_finite(), "{s:?}");
+                    assert!(
+                        s.weight.is_finite() && s.pdf > 0.0 && s.wi.is_finite(),
+                        "{s:?}"
+                    );
                 }
             }
         }
@@ -162,14 +201,20 @@ fn lobe_floor_gives_every_buffer_a_lobe() {
     assert_eq!(metal.lobe_probabilities(wo).diffuse, 0.0);
     let floored = metal.with_lobe_floor(0.1);
     let p = floored.lobe_probabilities(wo);
-    assert!(close(p.diffuse, 0.1, 1e-6) && p.transmission == 0.0, "{p:?}");
+    assert!(
+        close(p.diffuse, 0.1, 1e-6) && p.transmission == 0.0,
+        "{p:?}"
+    );
     assert!(close(p.diffuse + p.specular, 1.0, 1e-6));
     let s = floored.sample(wo, 0.05, Vec2::new(0.3, 0.6)).unwrap();
     assert_eq!(s.lobe, epbr::bsdf::Lobe::Diffuse);
     // The beauty weight of a diffuse sample on a metal is the specular part only, and the
     // diffuse kernel weight estimates E.
     assert!(s.kernel_weights.diffuse > 0.0);
-    let spec_only = floored.combine(&Kernels { diffuse: 0.0, ..s.kernel_weights });
+    let spec_only = floored.combine(&Kernels {
+        diffuse: 0.0,
+        ..s.kernel_weights
+    });
     assert!((s.weight - spec_only).abs().max_element() < 1e-6);
     // The pdf includes the floor.
     let wi = dir(60.0, 2.0);
@@ -177,11 +222,17 @@ fn lobe_floor_gives_every_buffer_a_lobe() {
     // Transmission gets a floor only where t > 0; k_s = 0 still gets specular samples.
     let pane = Bsdf::new(&BsdfParams::new(Vec3::ONE, 0.0, 0.0, 0.2, 1.5, 0.0)).with_lobe_floor(0.1);
     let p = pane.lobe_probabilities(wo);
-    assert!(p.specular >= 0.1 - 1e-6 && p.transmission >= 0.1 - 1e-6 && p.diffuse >= 0.1 - 1e-6, "{p:?}");
+    assert!(
+        p.specular >= 0.1 - 1e-6 && p.transmission >= 0.1 - 1e-6 && p.diffuse >= 0.1 - 1e-6,
+        "{p:?}"
+    );
     assert!(close(p.diffuse + p.specular + p.transmission, 1.0, 1e-6));
     assert_eq!(pane.transmission_probability(wo), p.transmission);
     // Without a floor no lobe with a nonzero weight gets probability zero (eta = 1: F0 = 0).
     let clear = Bsdf::new(&BsdfParams::new(Vec3::ONE, 0.3, 0.0, 0.5, 1.0, 1.0));
     let p = clear.lobe_probabilities(Vec3::Z);
-    assert!(p.diffuse > 0.0 && p.specular > 0.0 && p.transmission > 0.0, "{p:?}");
+    assert!(
+        p.diffuse > 0.0 && p.specular > 0.0 && p.transmission > 0.0,
+        "{p:?}"
+    );
 }

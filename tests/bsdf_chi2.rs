@@ -48,21 +48,46 @@ fn chi2_rejects_a_wrong_density_and_accepts_the_right_one() {
     };
     let uniform = |_: DVec3| 0.25 / std::f64::consts::PI;
     let tilted = |w: DVec3| (1.0 + 0.05 * w.z) * 0.25 / std::f64::consts::PI;
-    let good = fit("uniform", &[Chart::Sphere], &res, n, (0..n).map(draw), &uniform);
-    let bad = fit("tilted", &[Chart::Sphere], &res, n, (0..n).map(draw), &tilted);
+    let good = fit(
+        "uniform",
+        &[Chart::Sphere],
+        &res,
+        n,
+        (0..n).map(draw),
+        &uniform,
+    );
+    let bad = fit(
+        "tilted",
+        &[Chart::Sphere],
+        &res,
+        n,
+        (0..n).map(draw),
+        &tilted,
+    );
     assert!(good.chi2.p_value > 1e-3, "{}", good.dump());
     assert!(bad.chi2.p_value < 1e-6, "{}", bad.dump());
 
     // Half-vector space: a 5% error in the GGX width must be detected at a narrow width.
     let wo = wo_at(60.0);
     let alpha = 0.01;
-    let chart = Chart::HalfVector { wo, alpha, mode: HalfMode::Identity };
+    let chart = Chart::HalfVector {
+        wo,
+        alpha,
+        mode: HalfMode::Identity,
+    };
     let draw = |i: usize| {
         let mut s = Sampler::new(2, 0, i as u32);
         Some(ggx::sample_vndf(alpha as f32, to_f32(wo), s.next_2d()).as_dvec3())
     };
     let wrong = |h: DVec3| ggx::pdf_vndf(1.05 * alpha as f32, to_f32(wo), to_f32(h)) as f64;
-    let bad = fit("vndf wrong alpha", &[chart], &res, n, (0..n).map(draw), &wrong);
+    let bad = fit(
+        "vndf wrong alpha",
+        &[chart],
+        &res,
+        n,
+        (0..n).map(draw),
+        &wrong,
+    );
     assert!(bad.chi2.p_value < 1e-6, "{}", bad.dump());
 }
 
@@ -83,7 +108,11 @@ fn vndf_sampling_matches_its_density() {
         .enumerate()
         .map(|(ci, &(alpha, theta))| {
             let wo = wo_at(theta);
-            let chart = Chart::HalfVector { wo, alpha, mode: HalfMode::Identity };
+            let chart = Chart::HalfVector {
+                wo,
+                alpha,
+                mode: HalfMode::Identity,
+            };
             let draw = |i: usize| {
                 let mut s = Sampler::new(3, ci as u32, i as u32);
                 Some(ggx::sample_vndf(alpha as f32, to_f32(wo), s.next_2d()).as_dvec3())

@@ -34,18 +34,29 @@ fn config(what: &str, p: BsdfParams, floor: f32, theta: f64) -> Config {
         "{what} r={} m={} t={} eta={} ks={} floor={floor} theta_o={theta}",
         p.roughness, p.metallic, p.transparency, p.ior, p.specular
     );
-    Config { name, bsdf: Bsdf::new(&p).with_lobe_floor(floor), theta }
+    Config {
+        name,
+        bsdf: Bsdf::new(&p).with_lobe_floor(floor),
+        theta,
+    }
 }
 
 /// Half-vector charts for the reflection hemisphere and (where t > 0) the transmission one,
 /// each scaled to its lobe's width.
 fn half_charts(c: &Config, wo: DVec3) -> Vec<Chart> {
     let b = &c.bsdf;
-    let mut charts =
-        vec![Chart::HalfVector { wo, alpha: b.alpha().max(1e-3) as f64, mode: HalfMode::Reflect }];
+    let mut charts = vec![Chart::HalfVector {
+        wo,
+        alpha: b.alpha().max(1e-3) as f64,
+        mode: HalfMode::Reflect,
+    }];
     if b.params.transparency > 0.0 {
         let alpha = b.alpha_t().max(1e-3) as f64;
-        charts.push(Chart::HalfVector { wo, alpha, mode: HalfMode::Transmit });
+        charts.push(Chart::HalfVector {
+            wo,
+            alpha,
+            mode: HalfMode::Transmit,
+        });
     }
     charts
 }
@@ -60,21 +71,46 @@ fn run(c: &Config, seed: u32) -> Vec<FitReport> {
             let mut s = Sampler::new(seed, 0, i as u32);
             let u_lobe = s.next_1d();
             let u = s.next_2d();
-            c.bsdf.sample(wo32, u_lobe, u).filter(|s| !s.delta).map(|s| s.wi.as_dvec3())
+            c.bsdf
+                .sample(wo32, u_lobe, u)
+                .filter(|s| !s.delta)
+                .map(|s| s.wi.as_dvec3())
         })
         .collect();
     let pdf = |w: DVec3| c.bsdf.pdf(wo32, w.as_vec3()) as f64;
     let res = Resolution::default();
-    let mut reports =
-        vec![fit(&c.name, &half_charts(c, wo), &res, N, samples.iter().copied(), &pdf)];
+    let mut reports = vec![fit(
+        &c.name,
+        &half_charts(c, wo),
+        &res,
+        N,
+        samples.iter().copied(),
+        &pdf,
+    )];
     // The plain sphere histogram is an independent cross-check of the charts, usable only
     // where every non-delta lobe is wide enough for its quadrature.
     let b = &c.bsdf;
-    let narrowest = if b.params.transparency > 0.0 { b.alpha().min(b.alpha_t()) } else { b.alpha() };
+    let narrowest = if b.params.transparency > 0.0 {
+        b.alpha().min(b.alpha_t())
+    } else {
+        b.alpha()
+    };
     if narrowest >= 0.3 {
         let name = format!("{} [sphere]", c.name);
-        let res = Resolution { u_bins: 12, v_bins: 24, gauss: 4, subdiv: 5 };
-        reports.push(fit(&name, &[Chart::Sphere], &res, N, samples.iter().copied(), &pdf));
+        let res = Resolution {
+            u_bins: 12,
+            v_bins: 24,
+            gauss: 4,
+            subdiv: 5,
+        };
+        reports.push(fit(
+            &name,
+            &[Chart::Sphere],
+            &res,
+            N,
+            samples.iter().copied(),
+            &pdf,
+        ));
     }
     reports
 }
@@ -97,7 +133,14 @@ fn chi2_diffuse_alone() {
     // k_s = 0, t = 0, m = 0: only the diffuse lobe has weight (and probability).
     let configs: Vec<Config> = THETA
         .iter()
-        .map(|&th| config("diffuse", BsdfParams::new(colour(), 0.5, 0.0, 0.0, 1.5, 0.0), 0.0, th))
+        .map(|&th| {
+            config(
+                "diffuse",
+                BsdfParams::new(colour(), 0.5, 0.0, 0.0, 1.5, 0.0),
+                0.0,
+                th,
+            )
+        })
         .collect();
     run_all(&configs, 11);
 }
@@ -155,7 +198,12 @@ fn chi2_mixture_with_lobe_floor() {
     let mut configs = Vec::new();
     for &r in &[0.0, 0.05, 0.2, 0.5, 1.0] {
         for &th in &THETA {
-            for (m, t, ks) in [(1.0, 0.0, 1.0), (0.0, 1.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.3, 0.0)] {
+            for (m, t, ks) in [
+                (1.0, 0.0, 1.0),
+                (0.0, 1.0, 1.0),
+                (0.0, 0.0, 0.0),
+                (0.0, 0.3, 0.0),
+            ] {
                 let p = BsdfParams::new(colour(), r, m, t, 1.5, ks);
                 configs.push(config("floor", p, 0.1, th));
             }
@@ -186,24 +234,40 @@ fn pdf_integrates_to_the_sampled_fraction() {
             let wo = wo_at(c.theta);
             let wo32 = wo.as_vec3();
             let pdf = |w: DVec3| c.bsdf.pdf(wo32, w.as_vec3()) as f64;
-            let res = Resolution { u_bins: 32, v_bins: 64, gauss: 4, subdiv: 2 };
-            let integral: f64 =
-                half_charts(c, wo).iter().map(|ch| integrate_chart(ch, &res, &pdf).iter().sum::<f64>()).sum();
+            let res = Resolution {
+                u_bins: 32,
+                v_bins: 64,
+                gauss: 4,
+                subdiv: 2,
+            };
+            let integral: f64 = half_charts(c, wo)
+                .iter()
+                .map(|ch| integrate_chart(ch, &res, &pdf).iter().sum::<f64>())
+                .sum();
             let hits = (0..n)
                 .filter(|&i| {
                     let mut s = Sampler::new(21, ci as u32, i as u32);
                     let u_lobe = s.next_1d();
-                    c.bsdf.sample(wo32, u_lobe, s.next_2d()).is_some_and(|s| !s.delta)
+                    c.bsdf
+                        .sample(wo32, u_lobe, s.next_2d())
+                        .is_some_and(|s| !s.delta)
                 })
                 .count();
             let frac = hits as f64 / n as f64;
             let sigma = (frac * (1.0 - frac) / n as f64).sqrt();
             let ok = (integral - frac).abs() <= 4.0 * sigma + 2e-3;
             // A diffuse-only mixture at normal incidence loses nothing.
-            let exact = c.bsdf.params.metallic == 0.0 && c.bsdf.params.transparency == 0.0 && c.bsdf.is_smooth();
+            let exact = c.bsdf.params.metallic == 0.0
+                && c.bsdf.params.transparency == 0.0
+                && c.bsdf.is_smooth();
             let want = c.bsdf.lobe_probabilities(wo32).diffuse as f64;
             let ok = ok && (!exact || (integral - want).abs() < 2e-3);
-            (!ok).then(|| format!("{}: integral {integral:.5} sampled fraction {frac:.5} +- {sigma:.5}", c.name))
+            (!ok).then(|| {
+                format!(
+                    "{}: integral {integral:.5} sampled fraction {frac:.5} +- {sigma:.5}",
+                    c.name
+                )
+            })
         })
         .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -220,7 +284,12 @@ fn rel_close(a: f32, b: f32, tol: f32) -> bool {
 fn sample_agrees_with_eval_and_pdf() {
     let mut count = 0;
     for (ci, &r) in [0.0, 0.03, 0.1, 0.4, 1.0].iter().enumerate() {
-        for (m, t, ks) in [(0.0, 0.0, 1.0), (1.0, 0.0, 1.0), (0.0, 0.5, 0.7), (0.0, 1.0, 1.0)] {
+        for (m, t, ks) in [
+            (0.0, 0.0, 1.0),
+            (1.0, 0.0, 1.0),
+            (0.0, 0.5, 0.7),
+            (0.0, 1.0, 1.0),
+        ] {
             for floor in [0.0, 0.1] {
                 for &th in &THETA {
                     let p = BsdfParams::new(colour(), r, m, t, 1.5, ks);
@@ -230,15 +299,25 @@ fn sample_agrees_with_eval_and_pdf() {
                     for i in 0..2000 {
                         let mut s = Sampler::new(31, ci as u32, i);
                         let u_lobe = s.next_1d();
-                        let Some(smp) = bsdf.sample(wo, u_lobe, s.next_2d()) else { continue };
+                        let Some(smp) = bsdf.sample(wo, u_lobe, s.next_2d()) else {
+                            continue;
+                        };
                         count += 1;
                         let ctx = format!("r={r} m={m} t={t} floor={floor} theta={th} {smp:?}");
                         assert!((smp.wi.length() - 1.0).abs() < 1e-4, "{ctx}");
                         let combined = bsdf.combine(&smp.kernel_weights);
-                        assert!((combined - smp.weight).abs().max_element() <= 1e-5 * combined.max_element().max(1.0), "{ctx}");
+                        assert!(
+                            (combined - smp.weight).abs().max_element()
+                                <= 1e-5 * combined.max_element().max(1.0),
+                            "{ctx}"
+                        );
                         if smp.delta {
                             assert!(bsdf.is_smooth() && smp.lobe != Lobe::Diffuse, "{ctx}");
-                            let want = if smp.lobe == Lobe::Specular { probs.specular } else { probs.transmission };
+                            let want = if smp.lobe == Lobe::Specular {
+                                probs.specular
+                            } else {
+                                probs.transmission
+                            };
                             assert_eq!(smp.pdf, want, "{ctx}");
                             // Delta lobes never evaluate; only the diffuse kernel remains.
                             let k = bsdf.eval_kernels(wo, smp.wi);
@@ -250,11 +329,20 @@ fn sample_agrees_with_eval_and_pdf() {
                         let k = bsdf.eval_kernels(wo, smp.wi);
                         let c = smp.wi.z.abs() / pdf;
                         let kw = smp.kernel_weights;
-                        for (a, b) in [(kw.diffuse, k.diffuse * c), (kw.s1, k.s1 * c), (kw.s2, k.s2 * c), (kw.q, k.q * c)] {
+                        for (a, b) in [
+                            (kw.diffuse, k.diffuse * c),
+                            (kw.s1, k.s1 * c),
+                            (kw.s2, k.s2 * c),
+                            (kw.q, k.q * c),
+                        ] {
                             assert!(rel_close(a, b, 1e-4), "{ctx}: {a} vs {b}");
                         }
                         let w = bsdf.eval(wo, smp.wi) * c;
-                        assert!((w - smp.weight).abs().max_element() <= 1e-4 * w.max_element().max(1e-6), "{ctx}");
+                        assert!(
+                            (w - smp.weight).abs().max_element()
+                                <= 1e-4 * w.max_element().max(1e-6),
+                            "{ctx}"
+                        );
                         // The side of wi matches the lobe.
                         match smp.lobe {
                             Lobe::Transmission => assert!(smp.wi.z < 0.0, "{ctx}"),

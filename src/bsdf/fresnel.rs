@@ -10,7 +10,7 @@ pub fn f0_from_ior(ior: f32) -> f32 {
     r * r
 }
 
-/// Schlick's weight `(1 - c)^5`, with c clamped to [0,1].
+/// Schlick's weight `(1 - c)^5`, with c clamped to \[0,1\].
 #[inline]
 pub fn schlick_weight(cos: f32) -> f32 {
     let m = (1.0 - cos.clamp(0.0, 1.0)).clamp(0.0, 1.0);

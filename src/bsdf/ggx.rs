@@ -41,7 +41,11 @@ pub fn schlick_denominator(alpha: f32, cos: f32) -> f32 {
 pub fn g1_smith_exact(alpha: f32, w: Vec3) -> f32 {
     let z = w.z.abs();
     let root = (z * z + alpha * alpha * (w.x * w.x + w.y * w.y)).sqrt();
-    if !(root > 0.0) { 0.0 } else { 2.0 * z / (z + root) }
+    if !(root > 0.0) {
+        0.0
+    } else {
+        2.0 * z / (z + root)
+    }
 }
 
 /// Mirror `w` about the unit normal `h`: `2 (w.h) h - w`.
@@ -58,7 +62,11 @@ pub fn sample_vndf(alpha: f32, wo: Vec3, u: Vec2) -> Vec3 {
     // Stretch the view direction to the configuration of a hemisphere of unit roughness.
     let vh = Vec3::new(alpha * wo.x, alpha * wo.y, wo.z).normalize();
     let len2 = vh.x * vh.x + vh.y * vh.y;
-    let t1 = if len2 > 0.0 { Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt() } else { Vec3::X };
+    let t1 = if len2 > 0.0 {
+        Vec3::new(-vh.y, vh.x, 0.0) / len2.sqrt()
+    } else {
+        Vec3::X
+    };
     let t2 = vh.cross(t1);
 
     // Uniform point on the projected hemisphere: a disk whose lower half is squashed.

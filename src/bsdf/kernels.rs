@@ -21,7 +21,12 @@ impl Kernels {
     /// Every kernel multiplied by `s`.
     #[inline]
     pub fn scaled(&self, s: f32) -> Kernels {
-        Kernels { diffuse: self.diffuse * s, s1: self.s1 * s, s2: self.s2 * s, q: self.q * s }
+        Kernels {
+            diffuse: self.diffuse * s,
+            s1: self.s1 * s,
+            s2: self.s2 * s,
+            q: self.q * s,
+        }
     }
 
     /// True when every kernel is finite.

@@ -68,7 +68,11 @@ impl LobeProbabilities {
         let est_t = w.transmission * (1.0 - fresnel).max(MIN_FRESNEL_ESTIMATE);
         let has_t = w.transmission > 0.0;
         let n = if has_t { 3.0 } else { 2.0 };
-        let floor = if floor.is_finite() { floor.clamp(0.0, 1.0 / n) } else { 0.0 };
+        let floor = if floor.is_finite() {
+            floor.clamp(0.0, 1.0 / n)
+        } else {
+            0.0
+        };
 
         let sum = est_d + est_s + est_t;
         let (d, s, t) = if sum > 0.0 {

@@ -28,12 +28,12 @@
 //! # Parameters
 //! | field | symbol | range | default | meaning |
 //! |---|---|---|---|---|
-//! | `albedo` | a | [0,1]^3 | - | base colour, linear RGB |
-//! | `roughness` | r | [0,1] | - | perceptual roughness, `alpha = r^2` ([`roughness_to_alpha`]) |
-//! | `metallic` | m | [0,1] | - | forced to 0 when t > 0 |
-//! | `transparency` | t | [0,1] | 0 | thin-surface transmission weight |
+//! | `albedo` | a | \[0,1\]^3 | - | base colour, linear RGB |
+//! | `roughness` | r | \[0,1\] | - | perceptual roughness, `alpha = r^2` ([`roughness_to_alpha`]) |
+//! | `metallic` | m | \[0,1\] | - | forced to 0 when t > 0 |
+//! | `transparency` | t | \[0,1\] | 0 | thin-surface transmission weight |
 //! | `ior` | eta | >= 1 | 1.5 | gives `F0_eta = ((eta-1)/(eta+1))^2` and [`alpha_t`] |
-//! | `specular` | k_s | [0,1] | 1 | effective weight `lerp(k_s, 1, m)` |
+//! | `specular` | k_s | \[0,1\] | 1 | effective weight `lerp(k_s, 1, m)` |
 //!
 //! # The model
 //! - `F(c) = F0 + (1 - F0)(1 - c)^5`, `F0 = lerp(F0_eta, a, m)`.
@@ -68,11 +68,29 @@
 //!
 //! # Energy
 //! The model as printed is not energy conserving: the diffuse lobe is not reduced by 1 - F.
-//! Each lobe alone stays <= 1 (tested), but the full mixture of a white dielectric reflects
-//! more than it receives at grazing angles. Measured worst directional albedo (test
-//! `bsdf_albedo::worst_mixture_albedo`): see the value below.
+//! Each lobe alone stays <= 1 (test `bsdf_albedo::glossy_lobes_alone_are_at_most_one`: worst
+//! 1.000, the near-smooth transmission lobe at normal incidence), but a white dielectric
+//! reflects more than it receives at grazing angles. Measured directional albedo of the full
+//! mixture (test `bsdf_albedo::worst_mixture_albedo`, a = 1, k_s = 1, eta = 1.5):
 //!
-//! MEASURED_ALBEDO_PLACEHOLDER
+//! | r \ theta_o | 0 | 60 | 80 | 85 | 88 | 89 | 89.5 |
+//! |---|---|---|---|---|---|---|---|
+//! | 0 (delta) | 1.040 | 1.070 | 1.410 | 1.648 | 1.844 | 1.919 | 1.959 |
+//! | 0.05 | 1.040 | 1.070 | 1.405 | 1.631 | 1.785 | 1.796 | 1.731 |
+//! | 0.1 | 1.040 | 1.069 | 1.388 | 1.574 | 1.629 | **1.572** | 1.537 |
+//! | 0.2 | 1.040 | 1.068 | 1.313 | 1.388 | 1.393 | 1.409 | 1.435 |
+//! | 0.5 | 1.036 | 1.048 | 1.103 | 1.127 | 1.144 | 1.158 | 1.159 |
+//! | 1 | 1.012 | 1.018 | 1.029 | 1.034 | 1.039 | 1.041 | 1.044 |
+//!
+//! At 89 degrees and r = 0.1 this is 1.572, agreeing with the 1.57 the spec quotes from an
+//! independent implementation. The worst value measured over the whole grid
+//! (r in [0, 1], eta in {1.2, 1.5, 2}, t in {0, 0.5, 1}, m in {0, 1}, theta_o <= 89.5) is
+//! **1.962**, a smooth white dielectric at 89.5 degrees (eta = 2): 1 + F(cos_o), whose supremum
+//! is 2 as theta_o -> 90 degrees. Half-transparent surfaces (t = 0.5) reach 1.481 (the same
+//! diffuse excess, halved); glass (t = 1) and metals stay at 1.000 (within 1e-4).
+
+// `!(x > 0.0)` is how this module rejects NaN together with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod diffuse;
 pub mod fresnel;
@@ -244,17 +262,35 @@ impl Bsdf {
             let w = schlick_weight(wo.z);
             let (wi, pdf, kernels) = match lobe {
                 Lobe::Specular => {
-                    let k = Kernels { s1: 1.0 - w, s2: w, ..Kernels::default() };
+                    let k = Kernels {
+                        s1: 1.0 - w,
+                        s2: w,
+                        ..Kernels::default()
+                    };
                     (Vec3::new(-wo.x, -wo.y, wo.z), p.specular, k)
                 }
-                _ => (-wo, p.transmission, Kernels { q: 1.0 - w, ..Kernels::default() }),
+                _ => (
+                    -wo,
+                    p.transmission,
+                    Kernels {
+                        q: 1.0 - w,
+                        ..Kernels::default()
+                    },
+                ),
             };
             if !(pdf > 0.0) {
                 return None;
             }
             let kernel_weights = kernels.scaled(1.0 / pdf);
             let weight = self.combine(&kernel_weights);
-            return Some(BsdfSample { wi, pdf, delta: true, lobe, kernel_weights, weight });
+            return Some(BsdfSample {
+                wi,
+                pdf,
+                delta: true,
+                lobe,
+                kernel_weights,
+                weight,
+            });
         }
 
         // Non-delta lobes: draw from the chosen lobe, weight with the mixture density.
@@ -272,7 +308,14 @@ impl Bsdf {
             return None;
         }
         let weight = self.combine(&kernel_weights);
-        Some(BsdfSample { wi, pdf, delta: false, lobe, kernel_weights, weight })
+        Some(BsdfSample {
+            wi,
+            pdf,
+            delta: false,
+            lobe,
+            kernel_weights,
+            weight,
+        })
     }
 
     /// For a smooth surface with t > 0, the fraction `t (1 - F(|cos|))` of radiance a shadow

@@ -15,17 +15,17 @@ pub const MIN_ALPHA_T: f32 = 1e-4;
 /// paper's rule t > 0 => m = 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BsdfParams {
-    /// Base colour a, linear RGB in [0,1]^3.
+    /// Base colour a, linear RGB in \[0,1\]^3.
     pub albedo: Vec3,
-    /// Perceptual roughness r in [0,1].
+    /// Perceptual roughness r in \[0,1\].
     pub roughness: f32,
-    /// Metallic m in [0,1] (0 whenever transparency > 0).
+    /// Metallic m in \[0,1\] (0 whenever transparency > 0).
     pub metallic: f32,
-    /// Transparency t in [0,1].
+    /// Transparency t in \[0,1\].
     pub transparency: f32,
     /// Index of refraction eta >= 1 (1.5 when not finite or below 1).
     pub ior: f32,
-    /// Specular weight k_s in [0,1] (the effective weight is `lerp(k_s, 1, m)`).
+    /// Specular weight k_s in \[0,1\] (the effective weight is `lerp(k_s, 1, m)`).
     pub specular: f32,
 }
 
@@ -39,7 +39,13 @@ impl BsdfParams {
         ior: f32,
         specular: f32,
     ) -> Self {
-        let c = |x: f32| if x.is_finite() { x.clamp(0.0, 1.0) } else { 0.0 };
+        let c = |x: f32| {
+            if x.is_finite() {
+                x.clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
         let t = c(transparency);
         let m = if t > 0.0 { 0.0 } else { c(metallic) };
         BsdfParams {
@@ -47,7 +53,11 @@ impl BsdfParams {
             roughness: c(roughness),
             metallic: m,
             transparency: t,
-            ior: if ior.is_finite() && ior >= 1.0 { ior } else { 1.5 },
+            ior: if ior.is_finite() && ior >= 1.0 {
+                ior
+            } else {
+                1.5
+            },
             specular: c(specular),
         }
     }

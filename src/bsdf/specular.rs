@@ -12,7 +12,11 @@ use glam::{Vec2, Vec3};
 pub fn half_vector(wo: Vec3, wi: Vec3) -> Option<Vec3> {
     let h = wo + wi;
     let len2 = h.length_squared();
-    if len2 > 1e-20 { Some(h / len2.sqrt()) } else { None }
+    if len2 > 1e-20 {
+        Some(h / len2.sqrt())
+    } else {
+        None
+    }
 }
 
 /// (S1, S2) for wo.z > 0, wi.z > 0 (zero otherwise).
@@ -21,7 +25,9 @@ pub fn kernels(alpha: f32, wo: Vec3, wi: Vec3) -> (f32, f32) {
     if !(wo.z > 0.0) || !(wi.z > 0.0) {
         return (0.0, 0.0);
     }
-    let Some(h) = half_vector(wo, wi) else { return (0.0, 0.0) };
+    let Some(h) = half_vector(wo, wi) else {
+        return (0.0, 0.0);
+    };
     // D G / (4 cos_o cos_i) with each G1/cos formed without dividing by a small cosine.
     let dg = ggx::d(alpha, h)
         / (4.0 * ggx::schlick_denominator(alpha, wo.z) * ggx::schlick_denominator(alpha, wi.z));

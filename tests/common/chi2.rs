@@ -15,7 +15,11 @@
 //! half of which resolves GGX slopes of the scale alpha and half the uniform hemisphere, so
 //! narrow lobes and broad (diffuse) content are both resolved, and the density per unit
 //! (u, v) stays bounded even for the visible-normal tail at grazing views (~ x D(h)).
-#![allow(dead_code)]
+#![allow(
+    dead_code,
+    clippy::excessive_precision,
+    clippy::neg_cmp_op_on_partial_ord
+)]
 
 use glam::DVec3;
 use std::f64::consts::PI;
@@ -129,7 +133,12 @@ pub fn chi2_cells(cells: &[(f64, f64)], min_expected: f64) -> Chi2 {
     let stray: f64 = cells.iter().filter(|c| c.1 <= 0.0).map(|c| c.0).sum();
     if stray > (1e-4 * total).max(10.0) {
         let msg = format!("{stray} samples in cells where the density integrates to 0");
-        return Chi2 { statistic: f64::INFINITY, dof: 0, p_value: 0.0, impossible: Some(msg) };
+        return Chi2 {
+            statistic: f64::INFINITY,
+            dof: 0,
+            p_value: 0.0,
+            impossible: Some(msg),
+        };
     }
     let mut regular: Vec<(f64, f64)> = Vec::new();
     let (mut po, mut pe) = (0.0, 0.0);
@@ -153,14 +162,24 @@ pub fn chi2_cells(cells: &[(f64, f64)], min_expected: f64) -> Chi2 {
         }
     }
     if regular.len() < 2 {
-        return Chi2 { statistic: 0.0, dof: 0, p_value: 1.0, impossible: None };
+        return Chi2 {
+            statistic: 0.0,
+            dof: 0,
+            p_value: 1.0,
+            impossible: None,
+        };
     }
     let statistic: f64 = regular
         .iter()
         .map(|&(o, e)| if e > 0.0 { (o - e) * (o - e) / e } else { 0.0 })
         .sum();
     let dof = regular.len() - 1;
-    Chi2 { statistic, dof, p_value: chi2_sf(statistic, dof), impossible: None }
+    Chi2 {
+        statistic,
+        dof,
+        p_value: chi2_sf(statistic, dof),
+        impossible: None,
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -182,7 +201,11 @@ pub enum Chart {
     /// The whole sphere, equal-solid-angle bins.
     Sphere,
     /// Half-vector coordinates around +z, scaled for a GGX width `alpha`.
-    HalfVector { wo: DVec3, alpha: f64, mode: HalfMode },
+    HalfVector {
+        wo: DVec3,
+        alpha: f64,
+        mode: HalfMode,
+    },
 }
 
 fn polar_map(alpha: f64, theta: f64) -> f64 {
@@ -201,7 +224,11 @@ fn polar_inverse(alpha: f64, u: f64) -> f64 {
     let (mut lo, mut hi) = (0.0, 0.5 * PI);
     for _ in 0..64 {
         let mid = 0.5 * (lo + hi);
-        if polar_map(alpha, mid) < u { lo = mid } else { hi = mid }
+        if polar_map(alpha, mid) < u {
+            lo = mid
+        } else {
+            hi = mid
+        }
     }
     0.5 * (lo + hi)
 }
@@ -272,7 +299,11 @@ impl Chart {
                         if !(c > 0.0) || !(wr.z > 0.0) {
                             return None;
                         }
-                        let w = if mode == HalfMode::Reflect { wr } else { mirror(wr) };
+                        let w = if mode == HalfMode::Reflect {
+                            wr
+                        } else {
+                            mirror(wr)
+                        };
                         Some((w, jac * 4.0 * c))
                     }
                 }
@@ -296,7 +327,12 @@ pub struct Resolution {
 
 impl Default for Resolution {
     fn default() -> Self {
-        Resolution { u_bins: 16, v_bins: 32, gauss: 3, subdiv: 3 }
+        Resolution {
+            u_bins: 16,
+            v_bins: 32,
+            gauss: 3,
+            subdiv: 3,
+        }
     }
 }
 
@@ -304,14 +340,31 @@ fn gauss_legendre(n: usize) -> (&'static [f64], &'static [f64]) {
     // Nodes on [-1, 1] and weights.
     match n {
         1 => (&[0.0], &[2.0]),
-        2 => (&[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8], &[1.0, 1.0]),
+        2 => (
+            &[-0.577_350_269_189_625_8, 0.577_350_269_189_625_8],
+            &[1.0, 1.0],
+        ),
         3 => (
             &[-0.774_596_669_241_483_4, 0.0, 0.774_596_669_241_483_4],
-            &[0.555_555_555_555_555_6, 0.888_888_888_888_888_9, 0.555_555_555_555_555_6],
+            &[
+                0.555_555_555_555_555_6,
+                0.888_888_888_888_888_9,
+                0.555_555_555_555_555_6,
+            ],
         ),
         _ => (
-            &[-0.861_136_311_594_052_6, -0.339_981_043_584_856_3, 0.339_981_043_584_856_3, 0.861_136_311_594_052_6],
-            &[0.347_854_845_137_453_9, 0.652_145_154_862_546_1, 0.652_145_154_862_546_1, 0.347_854_845_137_453_9],
+            &[
+                -0.861_136_311_594_052_6,
+                -0.339_981_043_584_856_3,
+                0.339_981_043_584_856_3,
+                0.861_136_311_594_052_6,
+            ],
+            &[
+                0.347_854_845_137_453_9,
+                0.652_145_154_862_546_1,
+                0.652_145_154_862_546_1,
+                0.347_854_845_137_453_9,
+            ],
         ),
     }
 }
@@ -353,7 +406,10 @@ pub fn integrate_chart(chart: &Chart, res: &Resolution, pdf: &dyn Fn(DVec3) -> f
         sum
     };
     let to_polar = |nodes: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
-        nodes.into_iter().map(|(u, w)| (chart.polar(u), w)).collect()
+        nodes
+            .into_iter()
+            .map(|(u, w)| (chart.polar(u), w))
+            .collect()
     };
     for i in 0..res.u_bins {
         let (u0, u1) = (i as f64 * du, (i + 1) as f64 * du);
@@ -378,7 +434,8 @@ pub fn integrate_chart(chart: &Chart, res: &Resolution, pdf: &dyn Fn(DVec3) -> f
                 integrate(&coarse_u, &coarse_v)
             } else {
                 let parts = res.subdiv * EDGE_REFINE;
-                let fu = fine_u.get_or_insert_with(|| to_polar(interval_nodes(u0, u1, parts, res.gauss)));
+                let fu = fine_u
+                    .get_or_insert_with(|| to_polar(interval_nodes(u0, u1, parts, res.gauss)));
                 integrate(fu, &interval_nodes(v0, v1, parts, res.gauss))
             };
         }
@@ -462,7 +519,12 @@ pub fn fit(
     let (observed, lost) = histogram(charts, res, samples);
     let expected: Vec<Vec<f64>> = charts
         .iter()
-        .map(|c| integrate_chart(c, res, pdf).into_iter().map(|m| m * n as f64).collect())
+        .map(|c| {
+            integrate_chart(c, res, pdf)
+                .into_iter()
+                .map(|m| m * n as f64)
+                .collect()
+        })
         .collect();
     let total: f64 = expected.iter().flatten().sum();
     let expected_lost = (n as f64 - total).max(0.0);
@@ -500,8 +562,10 @@ pub fn assert_all_pass(reports: &[FitReport], alpha: f64) {
         pmin,
         pmax
     );
-    let failures: Vec<&FitReport> =
-        reports.iter().filter(|r| !(r.chi2.p_value >= level)).collect();
+    let failures: Vec<&FitReport> = reports
+        .iter()
+        .filter(|r| !(r.chi2.p_value >= level))
+        .collect();
     for f in &failures {
         eprintln!("{}", f.dump());
     }
@@ -510,6 +574,10 @@ pub fn assert_all_pass(reports: &[FitReport], alpha: f64) {
         "{} of {} chi-square tests failed: {}",
         failures.len(),
         reports.len(),
-        failures.iter().map(|f| f.name.as_str()).collect::<Vec<_>>().join(", ")
+        failures
+            .iter()
+            .map(|f| f.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
     );
 }
