@@ -30,6 +30,19 @@ impl CwBvhBackend {
     }
 
     #[inline]
+    pub fn occluded<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, mut accept: F) -> bool {
+        let Some(bvh) = self.bvh.as_ref() else { return false };
+        let oray = obvhs::ray::Ray::new(Vec3A::from(ray.origin), Vec3A::from(ray.dir), 0.0, ray.tmax);
+        !bvh.ray_traverse_miss(oray, |_, id| {
+            let (tri, prim) = self.tris[id];
+            match tri.intersect(ray.origin, ray.dir, ray.tmax) {
+                Some((t, b1, b2)) if accept(prim, b1, b2) => t,
+                _ => f32::INFINITY,
+            }
+        })
+    }
+
+    #[inline]
     pub fn intersect<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, mut accept: F) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let oray = obvhs::ray::Ray::new(Vec3A::from(ray.origin), Vec3A::from(ray.dir), 0.0, ray.tmax);

@@ -49,6 +49,14 @@ impl Accel {
         }
     }
 
+    /// Is anything that `accept` accepts in `[0, ray.tmax)`? (Any-hit: stops at the first.)
+    #[inline]
+    pub fn occluded<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, accept: F) -> bool {
+        match self {
+            Accel::Bvh(b) => b.occluded(ray, accept),
+        }
+    }
+
     /// Closest hit in `[0, ray.tmax)` that `accept(prim, b1, b2)` accepts (barycentrics of
     /// vertices 1 and 2). Primitive ids are the indices of the build's triangle slice.
     #[inline]
@@ -79,10 +87,13 @@ mod tests {
         let ray = Ray::new(Vec3::new(0.2, 0.1, 0.0), -Vec3::Z, f32::INFINITY);
         let h = accel.intersect(&ray, |_, _, _| true).unwrap();
         assert!((h.t - 1.0).abs() < 1e-6 && h.prim < 2);
+        assert!(accel.occluded(&ray, |_, _, _| true));
+        assert!(!accel.occluded(&ray, |_, _, _| false));
         let h2 = accel.intersect(&ray, |p, _, _| p >= 2).unwrap();
         assert!((h2.t - 2.0).abs() < 1e-6 && h2.prim >= 2);
         let short = Ray::new(ray.origin, ray.dir, 0.5);
         assert!(accel.intersect(&short, |_, _, _| true).is_none());
+        assert!(!accel.occluded(&short, |_, _, _| true));
         let p = ray.origin + ray.dir * h.t;
         let t = tris[h.prim as usize];
         let q = t.v0 * (1.0 - h.b1 - h.b2) + t.v1 * h.b1 + t.v2 * h.b2;

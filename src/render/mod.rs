@@ -49,6 +49,9 @@ pub struct RenderSettings {
     /// Estimate the intrinsic buffers (first-hit lobe floor, B paths).
     pub want_x: bool,
     pub lobe_floor: f32,
+    /// Debug: camera rays skip their first hit where it has T > 0 (renders what B estimates).
+    #[serde(default)]
+    pub camera_skips_transparent: bool,
 }
 
 impl Default for RenderSettings {
@@ -64,13 +67,19 @@ impl Default for RenderSettings {
             pixel_center: false,
             want_x: true,
             lobe_floor: 0.1,
+            camera_skips_transparent: false,
         }
     }
 }
 
 impl RenderSettings {
     fn path_settings(&self) -> PathSettings {
-        PathSettings { max_depth: self.max_depth.max(1), rr_depth: self.rr_depth, lobe_floor: self.lobe_floor }
+        PathSettings {
+            max_depth: self.max_depth.max(1),
+            rr_depth: self.rr_depth,
+            lobe_floor: self.lobe_floor,
+            camera_skips_transparent: self.camera_skips_transparent,
+        }
     }
 }
 

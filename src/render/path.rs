@@ -31,6 +31,9 @@ pub struct PathSettings {
     pub rr_depth: u32,
     /// Floor on the first hit's lobe-selection probabilities (for the light buffers).
     pub lobe_floor: f32,
+    /// Debug mode: camera rays skip their first hit where it has T > 0 (and only there), so
+    /// the image shows what the B buffer estimates.
+    pub camera_skips_transparent: bool,
 }
 
 /// What the path remembers of its last scattering event, for MIS.
@@ -162,6 +165,11 @@ pub fn camera_sample(world: &World, s: &PathSettings, ray: Ray, to_camera: &glam
     let wo = -ray.dir;
     let mut sh = Shading::new(world, &hit, wo);
     let p = &sh.point.params;
+    if s.camera_skips_transparent && p.transparency > 0.0 {
+        let behind = Ray::new(offset_origin(hit.p, hit.ng, ray.dir), ray.dir, f32::INFINITY);
+        let beauty = radiance(world, s, behind, hit.prim, 1, Prev::Camera, b_sampler);
+        return SampleRecord { beauty, hit: false, miss_le: beauty, x: XSample::default() };
+    }
     let mut x = XSample {
         n_cam: *to_camera * sh.frame.n,
         n_world: sh.frame.n,

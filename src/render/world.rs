@@ -20,8 +20,16 @@ pub struct World<'s> {
     pub accel: Accel,
     pub prims: Vec<PrimRef>,
     pub triangles: Vec<Triangle>,
+    /// Material of each primitive.
+    pub prim_material: Vec<u32>,
     /// Per material: does it need the alpha test on every hit?
     alpha_test: Vec<bool>,
+    /// Does any material need the alpha test?
+    any_alpha: bool,
+    /// Per material: can a shadow ray pass through it (transmission > 0)?
+    pub may_transmit: Vec<bool>,
+    /// Can any shadow ray pass through anything? If not, shadow rays are any-hit tests.
+    pub any_transmit: bool,
     pub lights: LightSet,
     /// Bounding sphere of the geometry (for distant lights).
     pub center: Vec3,
@@ -40,7 +48,9 @@ impl<'s> World<'s> {
             }
         }
         let accel = Accel::build(backend, &triangles);
-        let alpha_test = scene.materials.iter().map(|m| m.alpha_mode != AlphaMode::Opaque).collect();
+        let alpha_test: Vec<bool> = scene.materials.iter().map(|m| m.alpha_mode != AlphaMode::Opaque).collect();
+        let may_transmit: Vec<bool> = scene.materials.iter().map(|m| m.transmission > 0.0).collect();
+        let prim_material = prims.iter().map(|p| scene.meshes[p.mesh as usize].material).collect();
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for t in &triangles {
             for v in [t.v0, t.v1, t.v2] {
@@ -51,7 +61,20 @@ impl<'s> World<'s> {
         let (center, radius) =
             if triangles.is_empty() { (Vec3::ZERO, 1.0) } else { ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3)) };
         let lights = LightSet::new(scene, &prims, &triangles, center, radius);
-        World { scene, accel, prims, triangles, alpha_test, lights, center, radius }
+        World {
+            scene,
+            accel,
+            prims,
+            triangles,
+            prim_material,
+            any_alpha: alpha_test.iter().any(|&a| a),
+            alpha_test,
+            any_transmit: may_transmit.iter().any(|&t| t),
+            may_transmit,
+            lights,
+            center,
+            radius,
+        }
     }
 
     /// Texture coordinates (sets 0 and 1) of a primitive at barycentrics (b1, b2).
@@ -76,8 +99,10 @@ impl<'s> World<'s> {
     /// deterministic.
     #[inline]
     pub fn accepts(&self, ray: &Ray, prim: u32, b1: f32, b2: f32) -> bool {
-        let mesh = self.prims[prim as usize].mesh as usize;
-        let mat_id = self.scene.meshes[mesh].material as usize;
+        if !self.any_alpha {
+            return true;
+        }
+        let mat_id = self.prim_material[prim as usize] as usize;
         if !self.alpha_test[mat_id] {
             return true;
         }
