@@ -334,3 +334,16 @@ fn non_finite_transform_and_sparse_accessor() {
     let err = load_scene(&g.write(&dir, "sp")).unwrap_err();
     assert!(err.to_string().contains("sparse"), "{err}");
 }
+
+#[test]
+fn exponential_node_dag_is_bounded() {
+    // Four levels of 64 references each would be 16.7 million instances of one triangle.
+    let mut g = Gltf::new();
+    let m = g.triangle(None);
+    let mut child = g.node(json!({"mesh": m}), false);
+    for level in 0..4 {
+        child = g.node(json!({"children": vec![child; 64]}), level == 3);
+    }
+    let err = load_scene(&g.write(&scratch("dag"), "d")).unwrap_err();
+    assert!(matches!(err, LoadError::TooLarge { .. }), "{err}");
+}

@@ -13,8 +13,10 @@ pub const MAX_TEXTURE_DIM: u32 = 32768;
 pub const MAX_TEXTURE_PIXELS: u64 = 1 << 26;
 /// Most elements in one glTF accessor.
 pub const MAX_ACCESSOR_ELEMENTS: usize = 1 << 27;
-/// Most triangles in the whole scene.
-pub const MAX_TRIANGLES: usize = 1 << 28;
+/// Most triangles in the whole scene (counted over instances, before each copy is made).
+pub const MAX_TRIANGLES: usize = 1 << 26;
+/// Most vertices in the whole scene, counted likewise.
+pub const MAX_VERTICES: usize = 1 << 26;
 /// Deepest glTF node hierarchy (deeper is taken for a cycle).
 pub const MAX_NODE_DEPTH: usize = 256;
 /// Most node instances visited in a glTF scene (guards against exponential DAGs).

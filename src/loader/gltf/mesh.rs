@@ -9,6 +9,7 @@ use super::Ctx;
 use super::accessor::{read_floats, read_indices};
 use crate::loader::error::LoadError;
 use crate::loader::geometry;
+use crate::loader::limits::{MAX_TRIANGLES, MAX_VERTICES};
 use crate::scene::Mesh;
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use gltf::accessor::Dimensions;
@@ -28,10 +29,28 @@ pub fn instance(
             let local = decode(ctx, doc, mesh, &prim, n_prims)?;
             ctx.local_meshes.insert(key, local);
         }
-        let Some(local) = ctx.local_meshes.get(&key).cloned().flatten() else {
+        let Some(size) = ctx
+            .local_meshes
+            .get(&key)
+            .and_then(|m| m.as_ref())
+            .map(|m| (m.indices.len(), m.positions.len()))
+        else {
             continue;
         };
-        let mut m = local;
+        // Budget check before the copy: a hierarchy may instance a mesh very many times.
+        ctx.triangles += size.0;
+        ctx.vertices += size.1;
+        if ctx.triangles > MAX_TRIANGLES || ctx.vertices > MAX_VERTICES {
+            return Err(LoadError::too_large(
+                &ctx.file,
+                "instanced geometry (triangles or vertices)",
+                ctx.triangles.max(ctx.vertices) as u64,
+                MAX_TRIANGLES.min(MAX_VERTICES) as u64,
+            ));
+        }
+        let Some(mut m) = ctx.local_meshes.get(&key).cloned().flatten() else {
+            continue;
+        };
         geometry::transform(&mut m, world);
         // A scale of zero or a collapse into a line makes triangles degenerate here.
         let d = geometry::clean(&mut m);

@@ -18,7 +18,7 @@ mod texture;
 
 use super::error::LoadError;
 use super::geometry::Dropped;
-use super::limits::{MAX_FILE_BYTES, MAX_NODE_DEPTH, MAX_NODE_INSTANCES, MAX_TRIANGLES};
+use super::limits::{MAX_FILE_BYTES, MAX_NODE_DEPTH, MAX_NODE_INSTANCES};
 use super::paths::{Resolver, Resource, read_limited};
 use crate::scene::{Mesh, Scene};
 use glam::Mat4;
@@ -73,6 +73,9 @@ pub(crate) struct Ctx {
     pub local_meshes: HashMap<(usize, usize), Option<Mesh>>,
     pub dropped: Dropped,
     pub instances: usize,
+    /// Triangles and vertices instanced so far (checked against the limits before copying).
+    pub triangles: usize,
+    pub vertices: usize,
 }
 
 impl Ctx {
@@ -108,6 +111,8 @@ fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, 
         local_meshes: HashMap::new(),
         dropped: Dropped::default(),
         instances: 0,
+        triangles: 0,
+        vertices: 0,
     };
     let unused: Vec<String> = raw
         .extensions_used()
@@ -278,14 +283,6 @@ fn visit(
     }
     if let Some(m) = node.mesh() {
         mesh::instance(ctx, doc, &m, &world)?;
-        if ctx.scene.triangle_count() > MAX_TRIANGLES {
-            return Err(LoadError::too_large(
-                &ctx.file,
-                "triangle count",
-                ctx.scene.triangle_count() as u64,
-                MAX_TRIANGLES as u64,
-            ));
-        }
     }
     if let Some(c) = node.camera() {
         camera::add(ctx, &c, node, &world);
