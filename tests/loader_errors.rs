@@ -347,3 +347,54 @@ fn exponential_node_dag_is_bounded() {
     let err = load_scene(&g.write(&scratch("dag"), "d")).unwrap_err();
     assert!(matches!(err, LoadError::TooLarge { .. }), "{err}");
 }
+
+/// Documents that the `gltf` crate's accessors trust its validation would panic on: each must
+/// be an error (or a warning), never a panic.
+#[test]
+fn shapes_the_gltf_crate_would_unwrap() {
+    let base = one_triangle();
+    let cases: Vec<(&str, serde_json::Value)> = vec![
+        (
+            "image view without mimeType",
+            json!({"images": [{"bufferView": 0}], "textures": [{"source": 0}],
+            "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]}),
+        ),
+        (
+            "light without the root extension",
+            json!({"nodes": [{"mesh": 0, "extensions": {"KHR_lights_punctual": {"light": 3}}}]}),
+        ),
+        (
+            "perspective camera without perspective",
+            json!({"cameras": [{"type": "perspective"}], "nodes": [{"mesh": 0, "camera": 0}]}),
+        ),
+        (
+            "spot without spot",
+            json!({"extensions": {"KHR_lights_punctual": {"lights": [{"type": "spot"}]}},
+            "nodes": [{"mesh": 0, "extensions": {"KHR_lights_punctual": {"light": 0}}}]}),
+        ),
+        (
+            "bad texture index",
+            json!({"materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 7}}}]}),
+        ),
+        ("bad scene node", json!({"scenes": [{"nodes": [42]}]})),
+        ("bad default scene", json!({"scene": 5})),
+        (
+            "bad buffer view buffer",
+            json!({"bufferViews": [{"buffer": 9, "byteLength": 4}]}),
+        ),
+    ];
+    for (what, patch) in cases {
+        let mut j = base.json.clone();
+        let uri = format!(
+            "data:application/octet-stream;base64,{}",
+            loader_common::base64_encode(&base.bin)
+        );
+        j["buffers"] = json!([{"byteLength": base.bin.len(), "uri": uri}]);
+        for (k, v) in patch.as_object().unwrap() {
+            j[k] = v.clone();
+        }
+        let bytes = serde_json::to_vec(&j).unwrap();
+        let r = std::panic::catch_unwind(|| load_gltf_from_slice(&bytes, None).map(|_| ()));
+        assert!(r.is_ok(), "{what}: panicked");
+    }
+}

@@ -429,31 +429,13 @@ fn glb_and_embedded_buffers() {
     );
     // A data: URI buffer.
     let mut j = g.json.clone();
-    let b64 = base64_encode(&g.bin);
+    let b64 = loader_common::base64_encode(&g.bin);
     j["buffers"] = json!([{"byteLength": g.bin.len(), "uri": format!("data:application/octet-stream;base64,{b64}")}]);
     let s = load_gltf_from_slice(&serde_json::to_vec(&j).unwrap(), None).unwrap();
     assert!(close(s.meshes[0].positions[1], Vec3::X));
     // A folder holding one glTF is a scene, named after the folder.
     let s = load_scene(&dir).unwrap();
     assert_eq!(s.name, dir.file_name().unwrap().to_str().unwrap());
-}
-
-fn base64_encode(b: &[u8]) -> String {
-    const A: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::new();
-    for c in b.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for i in 0..4 {
-            if i <= c.len() {
-                s.push(A[(n >> (18 - 6 * i) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
 }
 
 #[test]

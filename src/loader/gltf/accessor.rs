@@ -185,20 +185,3 @@ pub fn read_indices(
     }
     Ok(out)
 }
-
-/// The bytes of a buffer view (for embedded images), bounds-checked.
-pub fn view_bytes<'b>(
-    view: &gltf::buffer::View,
-    buffers: &'b [Vec<u8>],
-    file: &Path,
-) -> Result<&'b [u8], LoadError> {
-    let bad = || {
-        LoadError::invalid(
-            file,
-            format!("bufferView {} lies outside its buffer", view.index()),
-        )
-    };
-    let buffer = buffers.get(view.buffer().index()).ok_or_else(bad)?;
-    let end = view.offset().checked_add(view.length()).ok_or_else(bad)?;
-    buffer.get(view.offset()..end).ok_or_else(bad)
-}

@@ -73,6 +73,8 @@ pub(crate) struct Ctx {
     pub local_meshes: HashMap<(usize, usize), Option<Mesh>>,
     pub dropped: Dropped,
     pub instances: usize,
+    /// Where each image's bytes are (see [`texture::image_sources`]).
+    pub image_sources: Vec<texture::ImageSource>,
     /// Triangles and vertices instanced so far (checked against the limits before copying).
     pub triangles: usize,
     pub vertices: usize,
@@ -111,6 +113,7 @@ fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, 
         local_meshes: HashMap::new(),
         dropped: Dropped::default(),
         instances: 0,
+        image_sources: Vec::new(),
         triangles: 0,
         vertices: 0,
     };
@@ -130,6 +133,7 @@ fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, 
 
     // Step 2: buffers.
     ctx.buffers = load_buffers(&doc, blob, &ctx)?;
+    ctx.image_sources = texture::image_sources(&doc);
 
     // Step 3: materials (all of them, in document order).
     for m in doc.materials() {

@@ -5,7 +5,6 @@
 //! texels are stored decoded.
 
 use super::Ctx;
-use super::accessor::view_bytes;
 use crate::loader::error::LoadError;
 use crate::loader::image::{self, ColorSpace};
 use crate::loader::limits::MAX_IMAGE_FILE_BYTES;
@@ -14,6 +13,39 @@ use crate::scene::texture::Filter;
 use crate::scene::{TexRef, WrapMode};
 use glam::Vec2;
 use gltf::texture::{MagFilter, WrappingMode};
+
+/// Where an image's bytes are, read from the raw JSON (the `gltf` crate's `Image::source`
+/// unwraps a `mimeType` that a file may lack).
+#[derive(Clone, Debug)]
+pub enum ImageSource {
+    View {
+        buffer: usize,
+        offset: usize,
+        length: usize,
+    },
+    Uri(String),
+    Missing,
+}
+
+/// The source of every image of the document, in order.
+pub fn image_sources(doc: &gltf::Document) -> Vec<ImageSource> {
+    let json = doc.as_json();
+    json.images
+        .iter()
+        .map(|im| match (&im.uri, &im.buffer_view) {
+            (Some(uri), _) => ImageSource::Uri(uri.clone()),
+            (None, Some(v)) => match json.buffer_views.get(v.value()) {
+                Some(view) => ImageSource::View {
+                    buffer: view.buffer.value(),
+                    offset: view.byte_offset.map_or(0, |o| o.0 as usize),
+                    length: view.byte_length.0 as usize,
+                },
+                None => ImageSource::Missing,
+            },
+            (None, None) => ImageSource::Missing,
+        })
+        .collect()
+}
 
 fn wrap(m: WrappingMode) -> WrapMode {
     match m {
@@ -29,9 +61,38 @@ fn texture_index(ctx: &mut Ctx, tex: &gltf::Texture, space: ColorSpace) -> Resul
         return Ok(i);
     }
     let img = tex.source();
-    let (px, name) = match img.source() {
-        gltf::image::Source::View { view, .. } => {
-            let bytes = view_bytes(&view, &ctx.buffers, &ctx.file)?;
+    let source = ctx
+        .image_sources
+        .get(img.index())
+        .cloned()
+        .unwrap_or(ImageSource::Missing);
+    let (px, name) = match source {
+        ImageSource::Missing => {
+            return Err(LoadError::invalid(
+                &ctx.file,
+                format!("image {} has neither a uri nor a bufferView", img.index()),
+            ));
+        }
+        ImageSource::View {
+            buffer,
+            offset,
+            length,
+        } => {
+            let bad = || {
+                LoadError::invalid(
+                    &ctx.file,
+                    format!(
+                        "image {}: its bufferView lies outside its buffer",
+                        img.index()
+                    ),
+                )
+            };
+            let end = offset.checked_add(length).ok_or_else(bad)?;
+            let bytes = ctx
+                .buffers
+                .get(buffer)
+                .and_then(|b| b.get(offset..end))
+                .ok_or_else(bad)?;
             (
                 image::decode(bytes, space, &ctx.file)?,
                 img.name()
@@ -39,7 +100,8 @@ fn texture_index(ctx: &mut Ctx, tex: &gltf::Texture, space: ColorSpace) -> Resul
                     .unwrap_or_else(|| format!("image{}", img.index())),
             )
         }
-        gltf::image::Source::Uri { uri, .. } => {
+        ImageSource::Uri(uri) => {
+            let uri = uri.as_str();
             let resolver = match &ctx.resolver {
                 Some(r) => r.clone(),
                 None if uri.starts_with("data:") => {
