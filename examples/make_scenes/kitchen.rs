@@ -154,6 +154,7 @@ pub fn write(root: &Path) {
     let mut door = Mat::glass("cabinet_door_glass", 0.2);
     door.transmission_tex = Some(doc.texture("textures/cabinet_door_transmission.png"));
     let door = doc.material(&door);
+    let led = doc.material(&Mat::emitter("cabinet_led", [14.0, 12.5, 10.0]));
     let mut water = Mat::glass("water_jug", 0.0);
     water.ior = Some(1.33);
     let water = doc.material(&water);
@@ -317,6 +318,20 @@ pub fn write(root: &Path) {
         ));
     }
     doc.object("jars", &Mesh::merged(&jars), jar, false);
+    // LED strips under the cabinet top and under the shelf, facing down (area emitters inside
+    // the rough glass, so the cabinet interior is lit directly).
+    let mut strips = vec![];
+    for x in [cx0 + th + 0.04, -1.0 + th / 2.0 + 0.04] {
+        for y in [cy1 - th - 0.001, 1.915 - 0.001] {
+            strips.push(quad(
+                Vec3::new(x, y, -1.495),
+                Vec3::X * 0.78,
+                Vec3::Z * 0.025,
+                Vec2::ONE,
+            ));
+        }
+    }
+    doc.object("cabinet_led_strips", &Mesh::merged(&strips), led, false);
     doc.object("cups", &Mesh::merged(&cups), copper, false);
 
     // --- island props ------------------------------------------------------------------

@@ -145,13 +145,14 @@ pub fn write(root: &Path) {
     let table_glass = doc.material(&Mat::glass("table_glass", 0.0));
     let mut steel = Mat::new("brushed_steel", [0.78, 0.78, 0.80], 0.35, 1.0);
     steel.mr_tex = Some(doc.texture("textures/brushed_metal_rough.png"));
-    steel.double_sided = true; // the lamp shade is an open surface
+    steel.double_sided = true; // the lamp shade is an open surface (seen from outside)
     let steel = doc.material(&steel);
     let brass = doc.material(&Mat::new("polished_brass", [0.91, 0.78, 0.42], 0.12, 1.0));
     let chrome = doc.material(&Mat::new("chrome", [0.9, 0.9, 0.92], 0.04, 1.0));
     let mirror = doc.material(&Mat::new("mirror", [0.95, 0.95, 0.95], 0.0, 1.0));
     let walnut = doc.material(&Mat::new("walnut", [0.18, 0.10, 0.06], 0.5, 0.0));
-    let bulb = doc.material(&Mat::emitter("lamp_bulb", [60.0, 50.0, 36.0]));
+    let bulb = doc.material(&Mat::emitter("lamp_bulb", [80.0, 66.0, 48.0]));
+    let liner_m = doc.material(&Mat::new("lamp_shade_liner", [0.9, 0.88, 0.82], 1.0, 0.0));
     let mut fabric = Mat::new("sofa_fabric", [0.20, 0.27, 0.36], 1.0, 0.0);
     fabric.specular = Some(0.0);
     let fabric = doc.material(&fabric);
@@ -321,6 +322,10 @@ pub fn write(root: &Path) {
     let shade = cylinder(lp, 0.22, 0.13, 1.32, 1.6, 32, false);
     let metal = Mesh::merged(&[cylinder(lp, 0.014, 0.014, 0.03, 1.42, 12, true), shade]);
     doc.object("lamp_pole_shade", &metal, steel, false);
+    // A white diffuser 3 mm inside the shade, facing in: the bulb's light leaves the shade
+    // diffusely instead of as a metal caustic.
+    let liner = cylinder(lp, 0.217, 0.127, 1.32, 1.6, 32, false).flipped();
+    doc.object("lamp_shade_liner", &liner, liner_m, false);
     doc.object(
         "lamp_bulb",
         &sphere(lp + Vec3::Y * 1.46, 0.05, 24, 12),
