@@ -36,6 +36,7 @@ fn geometry_and_materials() {
         Vec3::new(0.49132, 0.0492281, 0.0509219)
     );
     assert_eq!(s.settings.max_depth, Some(8));
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
     assert_eq!(
         (s.settings.width, s.settings.height),
         (Some(512), Some(512))

@@ -166,3 +166,34 @@ fn missing_mtl_and_texture_name_the_file_and_the_referrer() {
         Err(LoadError::UnsafePath { .. })
     ));
 }
+
+#[test]
+fn jpeg_and_exr_textures() {
+    let dir = scratch("obj-jpeg-exr");
+    let img = image::RgbImage::from_pixel(4, 4, image::Rgb([200, 100, 50]));
+    img.save(dir.join("c.jpg")).unwrap();
+    loader_common::exr(&dir.join("e.exr"), 2, 1, |x, _| [x as f32 * 3.0, 0.5, 0.25]);
+    std::fs::write(
+        dir.join("m.mtl"),
+        "newmtl m\nKd 1 1 1\nKe 1 1 1\nmap_Kd c.jpg\nmap_Ke e.exr\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("a.obj"), "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\n").unwrap();
+    let s = load_scene(&dir.join("a.obj")).unwrap();
+    let m = &s.materials[0];
+    let c = &s.textures[m.base_color_tex.as_ref().unwrap().texture as usize];
+    let srgb = |v: f32| epbr::math::color::srgb_to_linear(v / 255.0);
+    assert!(
+        (c.texels[5].x - srgb(200.0)).abs() < 0.02,
+        "JPEG decoded and sRGB-linearised: {}",
+        c.texels[5]
+    );
+    assert!((c.texels[5].z - srgb(50.0)).abs() < 0.01);
+    let e = &s.textures[m.emission_tex.as_ref().unwrap().texture as usize];
+    assert_eq!((e.width, e.height), (2, 1));
+    assert_eq!(
+        e.texels[1],
+        glam::Vec4::new(3.0, 0.5, 0.25, 1.0),
+        "EXR is linear, kept as stored"
+    );
+}
