@@ -178,8 +178,10 @@ impl SceneFile {
                 Vec3::from_array(up),
             );
             if !(finite3(&c.origin) && finite3(&c.target) && finite3(&up))
-                || (t - o).length() <= 0.0
-                || (t - o).cross(u).length() <= 1e-6 * (t - o).length() * u.length()
+                || (t - o)
+                    .try_normalize()
+                    .zip(u.try_normalize())
+                    .is_none_or(|(f, u)| f.cross(u).length() <= 1e-6)
             {
                 return bad(format!(
                     "[[camera]] {}: origin, target and up must be finite, distinct and not parallel",
@@ -231,7 +233,7 @@ impl SceneFile {
         if let Some(s) = &self.sun {
             let d = s.angular_diameter_deg.unwrap_or(DEFAULT_SUN_DIAMETER_DEG);
             let ok = finite3(&s.direction)
-                && Vec3::from_array(s.direction).length() > 0.0
+                && Vec3::from_array(s.direction).try_normalize().is_some()
                 && finite3(&s.radiance)
                 && s.radiance.iter().all(|x| *x >= 0.0)
                 && d.is_finite()
@@ -248,7 +250,7 @@ impl SceneFile {
             let dir_ok = !need_dir
                 || l.direction
                     .as_ref()
-                    .is_some_and(|d| finite3(d) && Vec3::from_array(*d).length() > 0.0);
+                    .is_some_and(|d| Vec3::from_array(*d).try_normalize().is_some());
             let int_ok = finite3(&l.intensity) && l.intensity.iter().all(|x| *x >= 0.0);
             let cones_ok = [l.inner_cone_deg, l.outer_cone_deg]
                 .iter()
