@@ -398,3 +398,12 @@ fn shapes_the_gltf_crate_would_unwrap() {
         assert!(r.is_ok(), "{what}: panicked");
     }
 }
+
+#[test]
+fn glb_header_shorter_than_itself() {
+    // Found by the gltf_load fuzz target: a GLB declaring a total length below 12 bytes.
+    let mut glb = one_triangle().glb();
+    glb[8..12].copy_from_slice(&3u32.to_le_bytes());
+    let err = load_gltf_from_slice(&glb, None).unwrap_err();
+    assert!(err.to_string().contains("GLB"), "{err}");
+}

@@ -90,6 +90,16 @@ impl Ctx {
 
 fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, LoadError> {
     // Step 1: parse (no validation yet, so an unsupported required extension gets its own error).
+    // The `gltf` crate subtracts the 12-byte header from the GLB's declared length unchecked.
+    if bytes.starts_with(b"glTF") && bytes.len() >= 12 {
+        let declared = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+        if declared < 12 {
+            return Err(LoadError::invalid(
+                file,
+                format!("malformed GLB: declared length {declared} is shorter than its header"),
+            ));
+        }
+    }
     let raw = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| LoadError::invalid(file, format!("malformed glTF: {e}")))?;
     for ext in raw.extensions_required() {
