@@ -180,7 +180,9 @@ pub fn camera_sample(world: &World, s: &PathSettings, ray: Ray, to_camera: &glam
         metallic: p.metallic,
         transparency: p.transparency,
         ior: p.ior,
-        ks: p.specular,
+        // The effective specular weight lerp(k_s, 1, m) that multiplies F0 S1 + S2 (what the
+        // identity needs; equal to k_s for dielectrics, 1 for metals).
+        ks: sh.bsdf.lobe_weights().specular,
         le: sh.le,
         ..XSample::default()
     };
