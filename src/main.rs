@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use epbr::app::{JobError, RenderJob, run_render};
+use epbr::math::sampler::SamplerKind;
 use epbr::render::Integrator;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -65,6 +66,9 @@ struct RenderArgs {
     /// Integrator: `path` (NEE + MIS) or `naive` (BSDF sampling only, a cross-check).
     #[arg(long, value_enum, default_value_t = Integrator::Path)]
     integrator: Integrator,
+    /// Random numbers: `sobol` (Owen-scrambled Sobol pairs, lower error) or `independent`.
+    #[arg(long, value_enum, default_value_t = SamplerKind::Sobol)]
+    sampler: SamplerKind,
     /// Seconds between checkpoints and intermediate outputs.
     #[arg(long, default_value_t = 30.0)]
     checkpoint_seconds: f64,
@@ -91,6 +95,7 @@ fn main() -> ExitCode {
                 pixel_center: a.pixel_center,
                 no_x: a.no_x,
                 integrator: a.integrator,
+                sampler: a.sampler,
                 checkpoint_seconds: a.checkpoint_seconds,
                 quiet: a.quiet,
             };

@@ -36,6 +36,7 @@ pub struct RenderJob {
     pub pixel_center: bool,
     pub no_x: bool,
     pub integrator: Integrator,
+    pub sampler: crate::math::sampler::SamplerKind,
     /// Seconds between checkpoints (and intermediate outputs).
     pub checkpoint_seconds: f64,
     pub quiet: bool,
@@ -67,6 +68,7 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         width,
         height,
         integrator: job.integrator,
+        sampler: job.sampler,
         pixel_center: job.pixel_center,
         want_x: !job.no_x && job.integrator == Integrator::Path,
         ..d
@@ -143,7 +145,7 @@ fn render_view(job: &RenderJob, scene: &Scene, world: &World, ci: usize, setting
     let cam = &scene.cameras[ci];
     std::fs::create_dir_all(dir).map_err(|e| crate::output::OutputError::Io { path: dir.to_path_buf(), source: e })?;
     let rays = RayGen::new(cam, settings.width, settings.height);
-    let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth } }).to_string();
+    let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth } }).to_string();
     let ckpt = dir.join("checkpoint.bin");
     let mut film = match job.resume && ckpt.is_file() {
         true => match checkpoint::load(&ckpt, &fingerprint)? {

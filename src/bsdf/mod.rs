@@ -199,6 +199,9 @@ impl Bsdf {
     }
 
     /// The kernels at (wo, wi), cosine excluded; zero for delta lobes and invalid input.
+    /// Without a lobe floor, the specular kernels of a surface whose specular weight is 0
+    /// (k_s = 0) are not computed (they are 0 then): nothing could use them. With a floor
+    /// (the buffers' first hit) every kernel is computed.
     pub fn eval_kernels(&self, wo: Vec3, wi: Vec3) -> Kernels {
         if !Self::valid_wo(wo) || !wi.is_finite() {
             return Kernels::default();
@@ -206,7 +209,7 @@ impl Bsdf {
         let mut k = Kernels::default();
         if wi.z > 0.0 {
             k.diffuse = diffuse::kernel(wi);
-            if !self.is_smooth() {
+            if !self.is_smooth() && (self.weights.specular > 0.0 || self.floor > 0.0) {
                 (k.s1, k.s2) = specular::kernels(self.alpha, wo, wi);
             }
         } else if wi.z < 0.0 && !self.is_smooth() && self.params.transparency > 0.0 {

@@ -16,7 +16,7 @@ pub mod shadow;
 pub mod surface;
 pub mod world;
 
-use crate::math::sampler::Sampler;
+use crate::math::sampler::{Sampler, SamplerKind};
 use camera::RayGen;
 use film::Film;
 use path::PathSettings;
@@ -44,6 +44,9 @@ pub struct RenderSettings {
     pub width: u32,
     pub height: u32,
     pub integrator: Integrator,
+    /// Random-number stream: Owen-scrambled Sobol (default) or independent.
+    #[serde(default)]
+    pub sampler: SamplerKind,
     /// Every sample of a pixel uses the ray through the pixel centre.
     pub pixel_center: bool,
     /// Estimate the intrinsic buffers (first-hit lobe floor, B paths).
@@ -64,6 +67,7 @@ impl Default for RenderSettings {
             width: 640,
             height: 480,
             integrator: Integrator::Path,
+            sampler: SamplerKind::Sobol,
             pixel_center: false,
             want_x: true,
             lobe_floor: 0.1,
@@ -95,13 +99,13 @@ pub fn render_pass(world: &World, rays: &RayGen, settings: &RenderSettings, film
         for (x, acc) in row.iter_mut().enumerate() {
             let pixel = (y * w + x) as u32;
             for s in s0..s1 {
-                let mut sampler = Sampler::new(settings.seed, pixel, s);
+                let mut sampler = Sampler::with_kind(settings.sampler, settings.seed, pixel, s);
                 let j = sampler.next_2d();
                 let (ox, oy) = if settings.pixel_center { (0.5, 0.5) } else { (j.x, j.y) };
                 let ray = rays.ray(x as f32 + ox, y as f32 + oy);
                 let rec = match settings.integrator {
                     Integrator::Path => {
-                        let mut bs = Sampler::new(settings.seed ^ B_STREAM, pixel, s);
+                        let mut bs = Sampler::with_kind(settings.sampler, settings.seed ^ B_STREAM, pixel, s);
                         path::camera_sample(world, &ps, ray, &rays.camera_from_world, settings.want_x, &mut sampler, &mut bs)
                     }
                     Integrator::Naive => buffers::SampleRecord {
