@@ -173,8 +173,8 @@ pub fn write(root: &Path) {
     let ceil_m = quad_tiled(Vec3::new(x0, h, z0), Vec3::X * 6.0, Vec3::Z * 5.0, 2.0);
     doc.object("ceiling", &ceil_m, ceiling, false);
     // Right wall (x = 3): two windows; back wall (z = -2.5): one wide window.
-    let right_holes = [[0.7, 0.8, 2.0, 2.3], [3.0, 0.8, 4.3, 2.3]];
-    let back_holes = [[2.0, 0.7, 4.0, 2.3]];
+    let right_holes = [[0.6, 0.75, 2.1, 2.4], [2.9, 0.75, 4.4, 2.4]];
+    let back_holes = [[1.8, 0.6, 4.2, 2.4]];
     let walls = Mesh::merged(&[
         wall_with_holes(
             Vec3::new(x0, 0.0, z0),
