@@ -5,7 +5,7 @@
 //! along +u, and `cross(normal, tangent) * w` points toward the top of the image (-v), which is
 //! where the green channel of an OpenGL-style normal map points.
 
-use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 use std::f32::consts::PI;
 
 #[derive(Clone, Default, Debug)]
@@ -31,25 +31,6 @@ impl Mesh {
             m.append(p);
         }
         m
-    }
-
-    /// Apply an affine transform (normals by the inverse transpose; winding kept).
-    pub fn transformed(mut self, m: Mat4) -> Mesh {
-        let nm = Mat3::from_mat4(m).inverse().transpose();
-        for p in &mut self.pos {
-            *p = m.transform_point3(*p);
-        }
-        for n in &mut self.nrm {
-            *n = (nm * *n).normalize();
-        }
-        if m.determinant() < 0.0 {
-            self.flip_winding();
-        }
-        self
-    }
-
-    pub fn translated(self, t: Vec3) -> Mesh {
-        self.transformed(Mat4::from_translation(t))
     }
 
     fn flip_winding(&mut self) {
@@ -106,16 +87,6 @@ impl Mesh {
                 t.extend(w)
             })
             .collect()
-    }
-
-    pub fn bounds(&self) -> (Vec3, Vec3) {
-        let mut lo = Vec3::splat(f32::INFINITY);
-        let mut hi = Vec3::splat(f32::NEG_INFINITY);
-        for p in &self.pos {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
-        }
-        (lo, hi)
     }
 }
 

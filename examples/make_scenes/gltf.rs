@@ -224,6 +224,22 @@ fn round(x: f32) -> f32 {
     (x * p).round() / p
 }
 
+/// Print floats as the shortest decimal that round-trips through f32 (0.8, not
+/// 0.800000011920929); integers stay integers.
+fn tidy_floats(v: &mut Value) {
+    match v {
+        Value::Number(n) if n.is_f64() => {
+            let f = n.as_f64().unwrap() as f32;
+            if let Some(m) = serde_json::Number::from_f64(format!("{f}").parse::<f64>().unwrap()) {
+                *n = m;
+            }
+        }
+        Value::Array(a) => a.iter_mut().for_each(tidy_floats),
+        Value::Object(o) => o.values_mut().for_each(tidy_floats),
+        _ => {}
+    }
+}
+
 impl Doc {
     fn view(&mut self, bytes: &[u8], target: u32) -> usize {
         while self.bin.len() % 4 != 0 {
@@ -444,6 +460,7 @@ impl Doc {
         if !used.is_empty() {
             root["extensionsUsed"] = json!(used.iter().collect::<Vec<_>>());
         }
+        tidy_floats(&mut root);
         std::fs::write(
             dir.join(format!("{stem}.gltf")),
             serde_json::to_string_pretty(&root)? + "\n",
