@@ -20,8 +20,12 @@ mod geom;
 mod gltf;
 #[path = "make_scenes/kitchen.rs"]
 mod kitchen;
+#[path = "make_scenes/kitchen_tex.rs"]
+mod kitchen_tex;
 #[path = "make_scenes/living.rs"]
 mod living;
+#[path = "make_scenes/material.rs"]
+mod material;
 #[path = "make_scenes/sky.rs"]
 mod sky;
 #[path = "make_scenes/spheres.rs"]

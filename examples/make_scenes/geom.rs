@@ -33,21 +33,6 @@ impl Mesh {
         m
     }
 
-    fn flip_winding(&mut self) {
-        for t in self.idx.chunks_mut(3) {
-            t.swap(1, 2);
-        }
-    }
-
-    /// Turn the mesh inside out (reverse winding and normals).
-    pub fn flipped(mut self) -> Mesh {
-        self.flip_winding();
-        for n in &mut self.nrm {
-            *n = -*n;
-        }
-        self
-    }
-
     /// Per-vertex tangents from the UV parametrisation (accumulated per triangle, then
     /// Gram-Schmidt orthogonalised against the vertex normal).
     pub fn tangents(&self) -> Vec<Vec4> {
@@ -258,6 +243,32 @@ pub fn cylinder(c: Vec3, r0: f32, r1: f32, y0: f32, y1: f32, seg: u32, caps: boo
                     m.idx.extend([base, a, b])
                 }
             }
+        }
+    }
+    m
+}
+
+/// A horizontal disk of radius `r` centred at `c`, facing up (+Y) or down.
+pub fn disk(c: Vec3, r: f32, seg: u32, up: bool) -> Mesh {
+    let n = if up { Vec3::Y } else { -Vec3::Y };
+    let mut m = Mesh {
+        pos: vec![c],
+        nrm: vec![n],
+        uv: vec![Vec2::splat(0.5)],
+        idx: vec![],
+    };
+    for i in 0..=seg {
+        let (s, co) = (i as f32 / seg as f32 * 2.0 * PI).sin_cos();
+        m.pos.push(c + Vec3::new(s * r, 0.0, -co * r));
+        m.nrm.push(n);
+        m.uv.push(Vec2::new(0.5 + 0.5 * s, 0.5 + 0.5 * co));
+    }
+    for i in 0..seg {
+        let (a, b) = (1 + i, 2 + i);
+        if up {
+            m.idx.extend([0, b, a])
+        } else {
+            m.idx.extend([0, a, b])
         }
     }
     m

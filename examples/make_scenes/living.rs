@@ -1,6 +1,6 @@
 //! scenes/living-room: a 6 x 5 x 2.7 m room lit through three glass windows by a Preetham sky
 //! (sky.exr) and the sun as an analytic disk; glass coffee table, mirror, metal floor lamp
-//! with an emissive bulb, textured floor and walls, four named cameras.
+//! with emissive diffusers, textured floor and walls, four named cameras.
 
 use crate::geom::*;
 use crate::gltf::{Doc, Mat};
@@ -151,8 +151,7 @@ pub fn write(root: &Path) {
     let chrome = doc.material(&Mat::new("chrome", [0.9, 0.9, 0.92], 0.04, 1.0));
     let mirror = doc.material(&Mat::new("mirror", [0.95, 0.95, 0.95], 0.0, 1.0));
     let walnut = doc.material(&Mat::new("walnut", [0.18, 0.10, 0.06], 0.5, 0.0));
-    let bulb = doc.material(&Mat::emitter("lamp_bulb", [80.0, 66.0, 48.0]));
-    let liner_m = doc.material(&Mat::new("lamp_shade_liner", [0.9, 0.88, 0.82], 1.0, 0.0));
+    let bulb = doc.material(&Mat::emitter("lamp_diffuser", [12.0, 10.0, 7.2]));
     let mut fabric = Mat::new("sofa_fabric", [0.20, 0.27, 0.36], 1.0, 0.0);
     fabric.specular = Some(0.0);
     let fabric = doc.material(&fabric);
@@ -311,7 +310,7 @@ pub fn write(root: &Path) {
     );
     doc.object("mirror_frame", &mframe, walnut, false);
 
-    // Floor lamp in the back-left corner: brass base, brushed pole and shade, emissive bulb.
+    // Floor lamp in the back-left corner: brass base, brushed pole and shade, emissive diffusers.
     let lp = Vec3::new(-2.4, 0.0, -1.95);
     doc.object(
         "lamp_base",
@@ -322,16 +321,14 @@ pub fn write(root: &Path) {
     let shade = cylinder(lp, 0.22, 0.13, 1.32, 1.6, 32, false);
     let metal = Mesh::merged(&[cylinder(lp, 0.014, 0.014, 0.03, 1.42, 12, true), shade]);
     doc.object("lamp_pole_shade", &metal, steel, false);
-    // A white diffuser 3 mm inside the shade, facing in: the bulb's light leaves the shade
-    // diffusely instead of as a metal caustic.
-    let liner = cylinder(lp, 0.217, 0.127, 1.32, 1.6, 32, false).flipped();
-    doc.object("lamp_shade_liner", &liner, liner_m, false);
-    doc.object(
-        "lamp_bulb",
-        &sphere(lp + Vec3::Y * 1.46, 0.05, 24, 12),
-        bulb,
-        false,
-    );
+    // The "bulb": two emissive diffusers closing the shade, facing down and up. Large, dim
+    // emitters that light sampling finds directly (a tiny bright bulb inside a shade lights
+    // the room only through the shade, as fireflies).
+    let diffusers = Mesh::merged(&[
+        disk(lp + Vec3::Y * 1.325, 0.216, 32, false),
+        disk(lp + Vec3::Y * 1.595, 0.128, 32, true),
+    ]);
+    doc.object("lamp_diffusers", &diffusers, bulb, false);
 
     // --- cameras (16:9) -------------------------------------------------------------------
     let a = 16.0 / 9.0;
