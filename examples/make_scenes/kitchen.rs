@@ -32,7 +32,7 @@ pub fn write(root: &Path) {
             .tiled(fs, fz),
     );
     let floor = doc.material(&floor);
-    let bs = 3.2 / 0.6; // 0.1 m tiles along a 3.2 m backsplash
+    let bs = 3.2 / 0.6; // one 0.6 m repeat of 4 tiles along a 3.2 m backsplash
     let mut back = Mat::new("backsplash_tiles", [1.0; 3], 1.0, 0.0);
     back.base_tex = Some(
         doc.texture("textures/backsplash_basecolor.png")

@@ -36,12 +36,12 @@ pub fn write(dir: &Path) {
         &vec![Vec3::ONE; spec_a.len()],
         &spec_a,
     );
-    // Backsplash: 6 x 6 glossy glazed tiles per repeat.
+    // Backsplash: 4 x 4 (0.15 m) glossy glazed tiles per repeat.
     let (bc, bm, bh) = tx::tiles(
         n,
-        6,
+        4,
         Vec3::new(0.55, 0.72, 0.68),
-        Vec3::new(0.75, 0.74, 0.70),
+        Vec3::new(0.42, 0.42, 0.40),
         61,
     );
     tx::save_srgb(&t("backsplash_basecolor.png"), n, &bc);
