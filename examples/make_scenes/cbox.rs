@@ -90,14 +90,8 @@ fn scene_toml(name: &str, roughness: f32) -> String {
 pub fn write(root: &Path) {
     let dir = root.join("cornell-box-glass");
     std::fs::create_dir_all(dir.join("meshes")).unwrap();
-    // Prefer the project's own copy; fall back to the shared anchor (the same Mitsuba files).
-    let ours = root.join("cornell-box/meshes");
-    let anchor = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/anchors/cbox/meshes");
-    let src = if ours.join("cbox_floor.obj").exists() {
-        ours
-    } else {
-        anchor
-    };
+    // The project's own copy of Mitsuba's meshes (scenes/cornell-box/SOURCE.md).
+    let src = root.join("cornell-box/meshes");
     for m in MESHES {
         let p = src.join(format!("{m}.obj"));
         let bytes = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
