@@ -360,6 +360,7 @@ def main():
         r, _, meta = run_epbr(a, a.warmup_spp or min(a.spp, 4), 999, os.path.join(a.work, 'epbr_warmup'))
         info['epbr_version'] = next((v for k, v in flatten(meta).items()
                                      if k.split('.')[-1] in ('version', 'renderer_version')), None)
+        info['epbr_settings'] = meta.get('settings')
         info['epbr_meta_keys'] = {'render_seconds': r['render_s_key'], 'samples_per_s': r['meta_sps_key']}
         print(f"epbr warm-up: {r['process_wall_s']:.2f} s (meta render time key: {r['render_s_key']})", flush=True)
 
