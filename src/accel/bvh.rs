@@ -32,7 +32,7 @@ impl CwBvhBackend {
     #[inline]
     pub fn occluded<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, mut accept: F) -> bool {
         let Some(bvh) = self.bvh.as_ref() else { return false };
-        let oray = obvhs::ray::Ray::new(Vec3A::from(ray.origin), Vec3A::from(ray.dir), 0.0, ray.tmax);
+        let oray = obvhs_ray(ray);
         !bvh.ray_traverse_miss(oray, |_, id| {
             let (tri, prim) = self.tris[id];
             match tri.intersect(ray.origin, ray.dir, ray.tmax) {
@@ -45,7 +45,7 @@ impl CwBvhBackend {
     #[inline]
     pub fn intersect<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, mut accept: F) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let oray = obvhs::ray::Ray::new(Vec3A::from(ray.origin), Vec3A::from(ray.dir), 0.0, ray.tmax);
+        let oray = obvhs_ray(ray);
         let mut best: Option<Hit> = None;
         let mut hit = obvhs::ray::RayHit::none();
         bvh.ray_traverse(oray, &mut hit, |r, id| {
@@ -60,4 +60,14 @@ impl CwBvhBackend {
         });
         best
     }
+}
+
+/// The traversal ray. Negative zeros in the direction are made positive: obvhs takes the
+/// octant from the sign bits while its inverse direction of a zero component is
+/// `signum / EPSILON`, and the two disagree for -0.0, so an axis-aligned ray such as
+/// (-0, -0, -1) missed everything (found by `closest_hit_and_filter`).
+#[inline]
+fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
+    let dir = ray.dir + glam::Vec3::ZERO;
+    obvhs::ray::Ray::new(Vec3A::from(ray.origin), Vec3A::from(dir), 0.0, ray.tmax)
 }
