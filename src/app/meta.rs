@@ -40,6 +40,8 @@ pub fn view_meta(scene: &Scene, ci: usize, s: &RenderSettings, film: &Film, seco
             "normals": "N = shading normal in camera space (+X right, +Y up, +Z toward the viewer), flipped toward the camera; Nw = the same in world space",
             "E": "diffuse illumination = irradiance / pi over the viewer's hemisphere, so that diffuse = (1-T)(1-M) A E",
             "identity": "beauty = Le + (1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q, F0 = lerp(((ior-1)/(ior+1))^2, A, M)",
+            "ks": "ks.Y is the effective specular weight lerp(k_s, 1, M) that multiplies the specular lobe (k_s itself on dielectrics, 1 on metals)",
+            "sampler": "Owen-scrambled Sobol pairs by default: var.* is the i.i.d. estimate s^2/n, which over-estimates the error of a QMC mean (conservative)",
             "surface_buffers": "averaged over the samples that hit geometry (alpha = fraction that did); miss values: D = dist = +inf, Le = environment, others 0",
             "ids": "object_id = mesh index + 1, material_id = material index + 1, of the pixel centre's first hit; 0 = nothing",
             "var": "variance of the pixel's mean beauty estimate",
