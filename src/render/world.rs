@@ -144,7 +144,9 @@ impl World<'_> {
         if !(front || mat.emission_two_sided) {
             return Vec3::ZERO;
         }
-        let uv = self.uvs(prim, b.x, b.y);
-        mat.eval(&self.scene.textures, &uv).emission
+        if mat.emission_tex.is_none() {
+            return mat.emission;
+        }
+        mat.emission_at(&self.scene.textures, &self.uvs(prim, b.x, b.y))
     }
 }

@@ -129,6 +129,15 @@ impl Material {
         }
     }
 
+    /// Emitted radiance at `uv` (before the front/back-face rule); looks up only the emissive
+    /// texture.
+    pub fn emission_at(&self, textures: &[Texture], uv: &[Vec2; 2]) -> Vec3 {
+        match self.lookup(textures, &self.emission_tex, uv) {
+            Some(t) => self.emission * t.truncate(),
+            None => self.emission,
+        }
+    }
+
     /// Evaluate all parameters at texture coordinates `uv` (sets 0 and 1).
     pub fn eval(&self, textures: &[Texture], uv: &[Vec2; 2]) -> SurfacePoint {
         let mut albedo = self.base_color.truncate();
@@ -148,10 +157,7 @@ impl Material {
         if let Some(tx) = self.lookup(textures, &self.specular_tex, uv) {
             ks *= tx.w;
         }
-        let mut emission = self.emission;
-        if let Some(tx) = self.lookup(textures, &self.emission_tex, uv) {
-            emission *= tx.truncate();
-        }
+        let emission = self.emission_at(textures, uv);
         let normal_ts = self.lookup(textures, &self.normal_tex, uv).map(|n| {
             let v = n.truncate() * 2.0 - Vec3::ONE;
             let v = Vec3::new(v.x * self.normal_scale, v.y * self.normal_scale, v.z);
