@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// The scene rendered when none is given.
-const DEFAULT_SCENE: &str = "scenes/cornell-box";
+const DEFAULT_SCENE: &str = "scenes/kitchen";
 
 #[derive(Parser)]
 #[command(name = "epbr", version, about = "Physically based path tracer for ePBR materials that writes intrinsic buffers (ground truth for RGB/X)")]
@@ -26,8 +26,9 @@ enum Command {
 #[derive(clap::Args)]
 struct RenderArgs {
     /// A .gltf/.glb/.obj file, a scene file (.toml), or a folder holding scene.toml or one glTF.
-    #[arg(default_value = DEFAULT_SCENE)]
-    scene: PathBuf,
+    /// Default: the bundled scenes/kitchen (found beside the sources when not in the
+    /// current folder).
+    scene: Option<PathBuf>,
     /// Camera to render by name, or `all` (one subfolder per camera). Default: the first.
     #[arg(long)]
     camera: Option<String>,
@@ -82,7 +83,7 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Render(a) => {
             let job = RenderJob {
-                scene: a.scene,
+                scene: a.scene.unwrap_or_else(default_scene),
                 camera: a.camera,
                 spp: a.spp,
                 width: a.width,
@@ -121,6 +122,12 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+/// The bundled default scene, relative to the current folder or else to the sources.
+fn default_scene() -> PathBuf {
+    let here = PathBuf::from(DEFAULT_SCENE);
+    if here.exists() { here } else { PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE) }
 }
 
 /// Ctrl-C finishes the current pass, saves a checkpoint and exits.
