@@ -88,9 +88,3 @@ pub struct SampleRecord {
     pub miss_le: Vec3,
     pub x: XSample,
 }
-
-impl SampleRecord {
-    pub fn is_finite(&self) -> bool {
-        self.beauty.is_finite() && self.miss_le.is_finite() && self.x.to_array().iter().all(|v| v.is_finite())
-    }
-}

@@ -27,9 +27,11 @@ impl Default for PixelAccum {
 
 impl PixelAccum {
     /// Add one sample; returns false (and counts it) if it was dropped as non-finite.
+    /// `with_x = false` accumulates the beauty only (the buffers are not being estimated).
     #[inline]
-    pub fn add(&mut self, r: &SampleRecord) -> bool {
-        if !r.is_finite() {
+    pub fn add(&mut self, r: &SampleRecord, with_x: bool) -> bool {
+        let x = if with_x { r.x.to_array() } else { [0.0; NX] };
+        if !(r.beauty.is_finite() && r.miss_le.is_finite() && x.iter().all(|v| v.is_finite())) {
             self.dropped += 1;
             return false;
         }
@@ -41,8 +43,10 @@ impl PixelAccum {
         }
         if r.hit {
             self.hits += 1;
-            for (a, v) in self.x.iter_mut().zip(r.x.to_array()) {
-                *a += v as f64;
+            if with_x {
+                for (a, v) in self.x.iter_mut().zip(x) {
+                    *a += v as f64;
+                }
             }
         } else {
             for c in 0..3 {

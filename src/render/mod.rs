@@ -113,7 +113,7 @@ pub fn render_pass(world: &World, rays: &RayGen, settings: &RenderSettings, film
                         ..Default::default()
                     },
                 };
-                acc.add(&rec);
+                acc.add(&rec, settings.want_x);
             }
         }
         progress(1);

@@ -53,7 +53,7 @@ pub enum Prev {
 fn direct(world: &World, sh: &Shading, wo: Vec3, sampler: &mut Sampler) -> Option<(Kernels, Vec3)> {
     let u_sel = sampler.next_1d();
     let u = sampler.next_2d();
-    let ls = world.lights.sample(&world.triangles, sh.hit.p, u_sel, u)?;
+    let ls = world.lights.sample(sh.hit.p, u_sel, u)?;
     let k = sh.eval_kernels(wo, ls.wi);
     if k == Kernels::default() {
         return None;
@@ -82,8 +82,7 @@ fn emission_weight(world: &World, sh: &Shading, prev: Prev) -> f32 {
     match prev {
         Prev::Camera | Prev::Delta => 1.0,
         Prev::Vertex { p, pdf } => {
-            let tri = &world.triangles[sh.hit.prim as usize];
-            power_heuristic(pdf, world.lights.pdf_triangle(sh.hit.prim, tri, p, sh.hit.p))
+            power_heuristic(pdf, world.lights.pdf_triangle(sh.hit.prim, p, sh.hit.p))
         }
     }
 }

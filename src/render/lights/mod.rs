@@ -19,7 +19,8 @@ use std::f32::consts::PI;
 
 #[derive(Clone, Debug)]
 enum LightKind {
-    Triangle { prim: u32 },
+    /// An emissive triangle: its primitive, first vertex, edges, unit normal and area.
+    Triangle { prim: u32, v0: Vec3, e1: Vec3, e2: Vec3, n: Vec3, area: f32 },
     Point { position: Vec3, intensity: Vec3 },
     Spot { position: Vec3, direction: Vec3, intensity: Vec3, cos_inner: f32, cos_outer: f32 },
     Directional { direction: Vec3, irradiance: Vec3 },
@@ -81,7 +82,8 @@ impl LightSet {
             }
             let sides = if mat.emission_two_sided { 2.0 } else { 1.0 };
             prim_light[i] = kinds.len() as u32;
-            kinds.push(LightKind::Triangle { prim: i as u32 });
+            let (e1, e2) = (t.v1 - t.v0, t.v2 - t.v0);
+            kinds.push(LightKind::Triangle { prim: i as u32, v0: t.v0, e1, e2, n: e1.cross(e2).normalize(), area });
             power.push(luminance(mat.emission) * area * PI * sides);
         }
         let mut sun_indices = Vec::new();
@@ -160,16 +162,15 @@ impl LightSet {
 
     /// Density (solid angle at `from`, selection included) with which light sampling would
     /// have produced the point `p` on emissive primitive `prim` with unit normal `n`.
-    pub fn pdf_triangle(&self, prim: u32, tri: &Triangle, from: Vec3, p: Vec3) -> f32 {
+    pub fn pdf_triangle(&self, prim: u32, from: Vec3, p: Vec3) -> f32 {
         let (Some(sel), Some(&li)) = (&self.select, self.prim_light.get(prim as usize)) else { return 0.0 };
         if li == u32::MAX {
             return 0.0;
         }
-        let n = (tri.v1 - tri.v0).cross(tri.v2 - tri.v0);
-        let area = 0.5 * n.length();
+        let LightKind::Triangle { n, area, .. } = self.kinds[li as usize] else { return 0.0 };
         let d = p - from;
         let d2 = d.length_squared();
-        let cos = (n.normalize().dot(d) / d2.sqrt()).abs();
+        let cos = (n.dot(d) / d2.sqrt()).abs();
         if cos <= 0.0 || area <= 0.0 {
             return 0.0;
         }
@@ -178,17 +179,13 @@ impl LightSet {
 
     /// Sample a light as seen from point `p`. `value` is the unoccluded radiance arriving
     /// (before the emitter's face rule for triangles, which the caller applies).
-    pub fn sample(&self, tris: &[Triangle], p: Vec3, u_sel: f32, u: Vec2) -> Option<LightSample> {
+    pub fn sample(&self, p: Vec3, u_sel: f32, u: Vec2) -> Option<LightSample> {
         let sel = self.select.as_ref()?;
         let (i, prob, _) = sel.sample(u_sel);
         match &self.kinds[i] {
-            LightKind::Triangle { prim } => {
-                let t = tris[*prim as usize];
+            &LightKind::Triangle { prim, v0, e1, e2, n, area } => {
                 let b = warp::square_to_uniform_triangle(u);
-                let q = t.v0 * (1.0 - b.x - b.y) + t.v1 * b.x + t.v2 * b.y;
-                let n = (t.v1 - t.v0).cross(t.v2 - t.v0);
-                let area = 0.5 * n.length();
-                let n = n.normalize();
+                let q = v0 + e1 * b.x + e2 * b.y;
                 let d = q - p;
                 let d2 = d.length_squared();
                 let dist = d2.sqrt();
@@ -200,7 +197,7 @@ impl LightSet {
                 Some(LightSample {
                     wi,
                     dist,
-                    point: Some(LightPoint { p: q, n, prim: *prim, b }),
+                    point: Some(LightPoint { p: q, n, prim, b }),
                     value: Vec3::ZERO, // filled by the caller from the material
                     pdf: prob * d2 / (cos * area),
                     delta: false,
