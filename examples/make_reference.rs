@@ -16,7 +16,8 @@ use std::path::Path;
 
 fn main() {
     let (res, spp) = (128u32, 4096u32);
-    let scene = epbr::loader::load_scene(Path::new("scenes/cornell-box")).expect("Cornell box loads");
+    let scene =
+        epbr::loader::load_scene(Path::new("scenes/cornell-box")).expect("Cornell box loads");
     let s = RenderSettings {
         spp,
         max_depth: 8,
@@ -34,13 +35,29 @@ fn main() {
     render_pass(&world, &rays, &s, &mut film, 0, spp, &|_| {});
     let mut ch = Vec::new();
     for (c, n) in ["R", "G", "B"].iter().enumerate() {
-        ch.push(Channel::f32(n, film.pixels.iter().map(|p| p.mean()[c]).collect()));
+        ch.push(Channel::f32(
+            n,
+            film.pixels.iter().map(|p| p.mean()[c]).collect(),
+        ));
     }
     for (c, n) in ["sR", "sG", "sB"].iter().enumerate() {
-        ch.push(Channel::f32(n, film.pixels.iter().map(|p| p.var_of_mean()[c] * p.n as f32).collect()));
+        ch.push(Channel::f32(
+            n,
+            film.pixels
+                .iter()
+                .map(|p| p.var_of_mean()[c] * p.n as f32)
+                .collect(),
+        ));
     }
-    ch.push(Channel::f32("spp.Y", film.pixels.iter().map(|p| p.n as f32).collect()));
+    ch.push(Channel::f32(
+        "spp.Y",
+        film.pixels.iter().map(|p| p.n as f32).collect(),
+    ));
     let out = Path::new("refs/cornell-box/epbr_cbox_128_ref.exr");
     write_exr(out, res, res, &ch).expect("write reference");
-    println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
+    println!(
+        "wrote {} in {:.1} s",
+        out.display(),
+        t.elapsed().as_secs_f64()
+    );
 }

@@ -11,7 +11,11 @@ use std::process::ExitCode;
 const DEFAULT_SCENE: &str = "scenes/kitchen";
 
 #[derive(Parser)]
-#[command(name = "epbr", version, about = "Physically based path tracer for ePBR materials that writes intrinsic buffers (ground truth for RGB/X)")]
+#[command(
+    name = "epbr",
+    version,
+    about = "Physically based path tracer for ePBR materials that writes intrinsic buffers (ground truth for RGB/X)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -110,14 +114,22 @@ fn main() -> ExitCode {
                             o.dir.display(),
                             o.seconds,
                             o.samples_per_second / 1e6,
-                            if o.dropped > 0 { format!(", {} non-finite samples dropped", o.dropped) } else { String::new() }
+                            if o.dropped > 0 {
+                                format!(", {} non-finite samples dropped", o.dropped)
+                            } else {
+                                String::new()
+                            }
                         );
                     }
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
                     eprintln!("error: {e}");
-                    ExitCode::from(if matches!(e, JobError::Interrupted(_)) { 130 } else { 1 })
+                    ExitCode::from(if matches!(e, JobError::Interrupted(_)) {
+                        130
+                    } else {
+                        1
+                    })
                 }
             }
         }
@@ -127,7 +139,11 @@ fn main() -> ExitCode {
 /// The bundled default scene, relative to the current folder or else to the sources.
 fn default_scene() -> PathBuf {
     let here = PathBuf::from(DEFAULT_SCENE);
-    if here.exists() { here } else { PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE) }
+    if here.exists() {
+        here
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_SCENE)
+    }
 }
 
 /// Ctrl-C finishes the current pass, saves a checkpoint and exits.

@@ -254,7 +254,11 @@ fn material_buffers_follow_gltf_textures() {
     );
     assert_eq!(seen.len(), (TEX * TEX) as usize, "every texel is seen");
     // And the identity holds on every pixel of this textured glTF render (pixel-centre mode).
-    let worst_identity = film.pixels.iter().map(|p| identity_rel_error(p, 1e-6)).fold(0.0, f64::max);
+    let worst_identity = film
+        .pixels
+        .iter()
+        .map(|p| identity_rel_error(p, 1e-6))
+        .fold(0.0, f64::max);
     eprintln!("gltf: max relative identity error {worst_identity:.2e}");
     assert!(worst_identity < 1e-4, "identity error {worst_identity}");
     assert!(metal_texels > 50 && rule_texels > 50);

@@ -17,8 +17,17 @@ use std::path::Path;
 const MITSUBA_64SPP_RELMSE: f64 = 0.0029;
 
 fn render_cbox(sampler: SamplerKind, spp: u32) -> Film {
-    let scene = epbr::loader::load_scene(Path::new("scenes/cornell-box")).expect("Cornell box loads");
-    let s = RenderSettings { spp, max_depth: 8, width: 512, height: 512, sampler, want_x: false, ..Default::default() };
+    let scene =
+        epbr::loader::load_scene(Path::new("scenes/cornell-box")).expect("Cornell box loads");
+    let s = RenderSettings {
+        spp,
+        max_depth: 8,
+        width: 512,
+        height: 512,
+        sampler,
+        want_x: false,
+        ..Default::default()
+    };
     let world = World::new(&scene, Backend::Bvh);
     let rays = RayGen::new(&scene.cameras[0], 512, 512);
     let mut film = Film::new(512, 512);
@@ -29,8 +38,14 @@ fn render_cbox(sampler: SamplerKind, spp: u32) -> Film {
 fn reference() -> Vec<[f64; 3]> {
     let r = read_exr(Path::new("refs/cornell-box/cbox_ref.exr")).expect("reference EXR");
     assert_eq!((r.width, r.height), (512, 512));
-    let (cr, cg, cb) = (r.channel("R").unwrap(), r.channel("G").unwrap(), r.channel("B").unwrap());
-    (0..512 * 512).map(|i| [cr[i] as f64, cg[i] as f64, cb[i] as f64]).collect()
+    let (cr, cg, cb) = (
+        r.channel("R").unwrap(),
+        r.channel("G").unwrap(),
+        r.channel("B").unwrap(),
+    );
+    (0..512 * 512)
+        .map(|i| [cr[i] as f64, cg[i] as f64, cb[i] as f64])
+        .collect()
 }
 
 fn rel_mse(film: &Film, reference: &[[f64; 3]]) -> f64 {
@@ -61,10 +76,19 @@ fn cornell_box_64spp_matches_mitsuba_reference() {
     let film = render_cbox(SamplerKind::Sobol, 64);
     let e = rel_mse(&film, &reference);
     eprintln!("relMSE at 64 spp (Sobol): {e:.6} (Mitsuba 64 spp: {MITSUBA_64SPP_RELMSE})");
-    assert!(e <= 1.15 * MITSUBA_64SPP_RELMSE, "relMSE {e} exceeds 1.15 x {MITSUBA_64SPP_RELMSE}");
+    assert!(
+        e <= 1.15 * MITSUBA_64SPP_RELMSE,
+        "relMSE {e} exceeds 1.15 x {MITSUBA_64SPP_RELMSE}"
+    );
     for (c, (m, r)) in channel_means(&film, &reference).iter().enumerate() {
-        eprintln!("channel {c}: mean {m:.6} reference {r:.6} ratio {:.5}", m / r);
-        assert!((m / r - 1.0).abs() < 0.005, "channel {c} mean {m} vs reference {r}");
+        eprintln!(
+            "channel {c}: mean {m:.6} reference {r:.6} ratio {:.5}",
+            m / r
+        );
+        assert!(
+            (m / r - 1.0).abs() < 0.005,
+            "channel {c} mean {m} vs reference {r}"
+        );
     }
     assert_eq!(film.dropped(), 0, "non-finite samples");
 }
@@ -82,8 +106,17 @@ fn cornell_box_per_pixel_regression() {
     let r = read_exr(Path::new("refs/cornell-box/epbr_cbox_128_ref.exr")).expect("reference EXR");
     let n_ref = r.channel("spp.Y").unwrap()[0] as f64;
     let spp = 64;
-    let scene = epbr::loader::load_scene(Path::new("scenes/cornell-box")).expect("Cornell box loads");
-    let s = RenderSettings { spp, max_depth: 8, width: 128, height: 128, sampler: SamplerKind::Independent, want_x: false, ..Default::default() };
+    let scene =
+        epbr::loader::load_scene(Path::new("scenes/cornell-box")).expect("Cornell box loads");
+    let s = RenderSettings {
+        spp,
+        max_depth: 8,
+        width: 128,
+        height: 128,
+        sampler: SamplerKind::Independent,
+        want_x: false,
+        ..Default::default()
+    };
     let world = World::new(&scene, Backend::Bvh);
     let rays = RayGen::new(&scene.cameras[0], 128, 128);
     let mut film = Film::new(128, 128);
@@ -110,7 +143,9 @@ fn cornell_box_per_pixel_regression() {
     let mean_z = zsum / total as f64;
     // Each z has unit variance, so their mean has standard error 1/sqrt(total).
     let se = 1.0 / (total as f64).sqrt();
-    eprintln!("per-pixel |z| < 4 pass rate {rate:.5} ({pass}/{total}); mean z {mean_z:.4} (se {se:.4})");
+    eprintln!(
+        "per-pixel |z| < 4 pass rate {rate:.5} ({pass}/{total}); mean z {mean_z:.4} (se {se:.4})"
+    );
     assert!(rate >= 0.995, "pass rate {rate}");
     assert!(mean_z.abs() < 5.0 * se, "mean z {mean_z}: a bias");
 }

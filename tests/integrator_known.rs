@@ -10,7 +10,10 @@ use support::*;
 fn assert_mean_converges(film: &epbr::render::film::Film, expected: f64, what: &str) {
     for c in 0..3 {
         let (mean, se) = image_mean(film, c);
-        assert!((mean - expected).abs() <= 4.5 * se + 1e-5 * expected.abs().max(1.0), "{what}: channel {c} mean {mean} expected {expected} (stderr {se})");
+        assert!(
+            (mean - expected).abs() <= 4.5 * se + 1e-5 * expected.abs().max(1.0),
+            "{what}: channel {c} mean {mean} expected {expected} (stderr {se})"
+        );
     }
 }
 
@@ -34,7 +37,12 @@ fn assert_converges(film: &epbr::render::film::Film, expected: f64, what: &str) 
 fn closed_sphere_scene() -> epbr::scene::Scene {
     let mut m = lambert(0.5);
     m.emission = Vec3::splat(0.5);
-    scene(vec![sphere(1.0, 24, 48, 0, true)], vec![m], camera(Vec3::new(0.1, 0.2, 0.3), Vec3::new(0.5, -0.3, -0.8), 70.0), None)
+    scene(
+        vec![sphere(1.0, 24, 48, 0, true)],
+        vec![m],
+        camera(Vec3::new(0.1, 0.2, 0.3), Vec3::new(0.5, -0.3, -0.8), 70.0),
+        None,
+    )
 }
 
 #[test]
@@ -43,11 +51,25 @@ fn closed_emitting_sphere_converges_to_geometric_series() {
     for integrator in [Integrator::Path, Integrator::Naive] {
         for depth in [1u32, 2, 3, 5, 8] {
             let expected = 1.0 - 0.5f64.powi(depth as i32);
-            let s = RenderSettings { integrator, rr_depth: 100, ..settings(64, depth) };
-            let film = render(&scene, &RenderSettings { want_x: false, ..s.clone() });
+            let s = RenderSettings {
+                integrator,
+                rr_depth: 100,
+                ..settings(64, depth)
+            };
+            let film = render(
+                &scene,
+                &RenderSettings {
+                    want_x: false,
+                    ..s.clone()
+                },
+            );
             assert_converges(&film, expected, &format!("{integrator:?} depth {depth}"));
             let film = render(&scene, &s);
-            assert_mean_converges(&film, expected, &format!("{integrator:?} depth {depth} with buffers"));
+            assert_mean_converges(
+                &film,
+                expected,
+                &format!("{integrator:?} depth {depth} with buffers"),
+            );
         }
     }
 }
@@ -56,9 +78,17 @@ fn closed_emitting_sphere_converges_to_geometric_series() {
 fn closed_sphere_with_russian_roulette_and_pixel_centre() {
     let scene = closed_sphere_scene();
     for pixel_center in [false, true] {
-        let s = RenderSettings { pixel_center, want_x: false, ..settings(128, 12) };
+        let s = RenderSettings {
+            pixel_center,
+            want_x: false,
+            ..settings(128, 12)
+        };
         let film = render(&scene, &s);
-        assert_converges(&film, 1.0 - 0.5f64.powi(12), &format!("rr pixel_center={pixel_center}"));
+        assert_converges(
+            &film,
+            1.0 - 0.5f64.powi(12),
+            &format!("rr pixel_center={pixel_center}"),
+        );
     }
 }
 
@@ -69,13 +99,28 @@ fn smooth_glass_pane_in_white_furnace_is_one() {
     glass.roughness = 0.0;
     glass.specular = 1.0;
     for integrator in [Integrator::Path, Integrator::Naive] {
-        let sc = scene(vec![wall_quad(10.0, 0.0, 0)], vec![glass.clone()], camera(Vec3::new(0.0, 0.0, 3.0), Vec3::new(0.2, 0.1, 0.0), 60.0), Some(Vec3::ONE));
+        let sc = scene(
+            vec![wall_quad(10.0, 0.0, 0)],
+            vec![glass.clone()],
+            camera(Vec3::new(0.0, 0.0, 3.0), Vec3::new(0.2, 0.1, 0.0), 60.0),
+            Some(Vec3::ONE),
+        );
         // Without the first-hit lobe floor the lobes are chosen in proportion to their
         // weights, so every sample is exactly F + (1 - F).
-        let film = render(&sc, &RenderSettings { integrator, want_x: false, ..settings(16, 8) });
+        let film = render(
+            &sc,
+            &RenderSettings {
+                integrator,
+                want_x: false,
+                ..settings(16, 8)
+            },
+        );
         for p in &film.pixels {
             let m = p.mean();
-            assert!((m[0] - 1.0).abs() < 1e-5 && (m[2] - 1.0).abs() < 1e-5, "{integrator:?}: pane pixel {m:?}");
+            assert!(
+                (m[0] - 1.0).abs() < 1e-5 && (m[2] - 1.0).abs() < 1e-5,
+                "{integrator:?}: pane pixel {m:?}"
+            );
         }
         // With the floor (buffers on) the estimate is no longer exact per sample, only unbiased.
         let film = render(&sc, &settings(64, 8));
@@ -87,11 +132,33 @@ fn smooth_glass_pane_in_white_furnace_is_one() {
 fn lambert_plane_under_uniform_sky_is_albedo_times_sky() {
     let sky = 2.0;
     for integrator in [Integrator::Path, Integrator::Naive] {
-        let sc = scene(vec![floor_quad(100.0, 0)], vec![lambert(0.6)], camera(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.3, 0.0, -0.5), 50.0), Some(Vec3::splat(sky)));
-        let film = render(&sc, &RenderSettings { integrator, want_x: false, ..settings(64, 8) });
+        let sc = scene(
+            vec![floor_quad(100.0, 0)],
+            vec![lambert(0.6)],
+            camera(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.3, 0.0, -0.5), 50.0),
+            Some(Vec3::splat(sky)),
+        );
+        let film = render(
+            &sc,
+            &RenderSettings {
+                integrator,
+                want_x: false,
+                ..settings(64, 8)
+            },
+        );
         assert_converges(&film, 0.6 * sky as f64, &format!("{integrator:?} plane"));
-        let film = render(&sc, &RenderSettings { integrator, ..settings(64, 8) });
-        assert_mean_converges(&film, 0.6 * sky as f64, &format!("{integrator:?} plane with buffers"));
+        let film = render(
+            &sc,
+            &RenderSettings {
+                integrator,
+                ..settings(64, 8)
+            },
+        );
+        assert_mean_converges(
+            &film,
+            0.6 * sky as f64,
+            &format!("{integrator:?} plane with buffers"),
+        );
     }
 }
 
@@ -106,8 +173,19 @@ fn rough_glass_and_metal_in_white_furnace_stay_below_one() {
     metal.metallic = 1.0;
     metal.roughness = 0.4;
     for mat in [glass, metal] {
-        let sc = scene(vec![wall_quad(10.0, 0.0, 0)], vec![mat], camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 40.0), Some(Vec3::ONE));
-        let film = render(&sc, &RenderSettings { max_depth: 2, ..settings(64, 2) });
+        let sc = scene(
+            vec![wall_quad(10.0, 0.0, 0)],
+            vec![mat],
+            camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 40.0),
+            Some(Vec3::ONE),
+        );
+        let film = render(
+            &sc,
+            &RenderSettings {
+                max_depth: 2,
+                ..settings(64, 2)
+            },
+        );
         let (m, se) = image_mean(&film, 1);
         assert!(m < 1.0 + 4.0 * se && m > 0.8, "furnace mean {m}");
     }

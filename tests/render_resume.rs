@@ -11,11 +11,28 @@ fn epbr() -> Command {
 }
 
 fn render_args(out: &Path, spp: u32) -> Vec<String> {
-    ["render", "scenes/cornell-box", "--width", "96", "--height", "96", "--max-depth", "6", "--threads", "2", "-q"]
-        .iter()
-        .map(|s| s.to_string())
-        .chain(["--spp".into(), spp.to_string(), "--out".into(), out.display().to_string()])
-        .collect()
+    [
+        "render",
+        "scenes/cornell-box",
+        "--width",
+        "96",
+        "--height",
+        "96",
+        "--max-depth",
+        "6",
+        "--threads",
+        "2",
+        "-q",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([
+        "--spp".into(),
+        spp.to_string(),
+        "--out".into(),
+        out.display().to_string(),
+    ])
+    .collect()
 }
 
 fn read(path: &Path) -> Vec<u8> {
@@ -32,16 +49,28 @@ fn interrupted_render_resumes_to_the_same_image() {
     assert!(ok.success());
 
     // Start the same render, interrupt it once a checkpoint exists.
-    let mut child = epbr().args(render_args(&part, spp)).arg("--checkpoint-seconds").arg("0.1").stderr(Stdio::null()).spawn().unwrap();
+    let mut child = epbr()
+        .args(render_args(&part, spp))
+        .arg("--checkpoint-seconds")
+        .arg("0.1")
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     let start = Instant::now();
     while !part.join("checkpoint.bin").exists() {
-        assert!(start.elapsed() < Duration::from_secs(60), "no checkpoint appeared");
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no checkpoint appeared"
+        );
         if let Some(status) = child.try_wait().unwrap() {
             panic!("render finished before it could be interrupted: {status}");
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130), "interrupted render exits 130");
     assert!(part.join("checkpoint.bin").exists());
@@ -51,11 +80,24 @@ fn interrupted_render_resumes_to_the_same_image() {
     assert_eq!(meta["complete"], false);
 
     // Resume to the end: identical to the uninterrupted render.
-    let ok = epbr().args(render_args(&part, spp)).arg("--resume").status().unwrap();
+    let ok = epbr()
+        .args(render_args(&part, spp))
+        .arg("--resume")
+        .status()
+        .unwrap();
     assert!(ok.success());
-    assert!(!part.join("checkpoint.bin").exists(), "checkpoint removed when complete");
-    assert!(read(&part.join("beauty.exr")) == read(&full.join("beauty.exr")), "resumed beauty differs");
-    assert!(read(&part.join("x.exr")) == read(&full.join("x.exr")), "resumed buffers differ");
+    assert!(
+        !part.join("checkpoint.bin").exists(),
+        "checkpoint removed when complete"
+    );
+    assert!(
+        read(&part.join("beauty.exr")) == read(&full.join("beauty.exr")),
+        "resumed beauty differs"
+    );
+    assert!(
+        read(&part.join("x.exr")) == read(&full.join("x.exr")),
+        "resumed buffers differ"
+    );
     let _ = std::fs::remove_dir_all(&tmp);
 }
 
@@ -63,18 +105,34 @@ fn interrupted_render_resumes_to_the_same_image() {
 fn resume_refuses_a_checkpoint_of_other_settings() {
     let tmp = std::env::temp_dir().join(format!("epbr_resume_other_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
-    let mut child = epbr().args(render_args(&tmp, 4000)).arg("--checkpoint-seconds").arg("0.1").stderr(Stdio::null()).spawn().unwrap();
+    let mut child = epbr()
+        .args(render_args(&tmp, 4000))
+        .arg("--checkpoint-seconds")
+        .arg("0.1")
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     let start = Instant::now();
     while !tmp.join("checkpoint.bin").exists() {
         assert!(start.elapsed() < Duration::from_secs(60));
         std::thread::sleep(Duration::from_millis(20));
     }
-    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
     child.wait().unwrap();
-    let out = epbr().args(render_args(&tmp, 4000)).args(["--seed", "7", "--resume"]).output().unwrap();
+    let out = epbr()
+        .args(render_args(&tmp, 4000))
+        .args(["--seed", "7", "--resume"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("checkpoint.bin") && err.contains("other settings"), "{err}");
+    assert!(
+        err.contains("checkpoint.bin") && err.contains("other settings"),
+        "{err}"
+    );
     let _ = std::fs::remove_dir_all(&tmp);
 }
 
@@ -82,17 +140,39 @@ fn resume_refuses_a_checkpoint_of_other_settings() {
 fn bad_command_lines_are_errors_not_panics() {
     let tmp = std::env::temp_dir().join(format!("epbr_badcli_{}", std::process::id()));
     let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec!["render", "scenes/cornell-box", "--width", "100000", "--height", "100000"], "out of range"),
-        (vec!["render", "scenes/cornell-box", "--width", "0"], "out of range"),
-        (vec!["render", "scenes/cornell-box", "--spp", "0"], "out of range"),
-        (vec!["render", "scenes/cornell-box", "--camera", "nope"], "no camera named"),
+        (
+            vec![
+                "render",
+                "scenes/cornell-box",
+                "--width",
+                "100000",
+                "--height",
+                "100000",
+            ],
+            "out of range",
+        ),
+        (
+            vec!["render", "scenes/cornell-box", "--width", "0"],
+            "out of range",
+        ),
+        (
+            vec!["render", "scenes/cornell-box", "--spp", "0"],
+            "out of range",
+        ),
+        (
+            vec!["render", "scenes/cornell-box", "--camera", "nope"],
+            "no camera named",
+        ),
         (vec!["render", "does/not/exist.gltf"], "does/not/exist.gltf"),
     ];
     for (args, needle) in cases {
         let out = epbr().args(&args).arg("--out").arg(&tmp).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
-        assert!(err.contains(needle) && !err.contains("panicked"), "{args:?}: {err}");
+        assert!(
+            err.contains(needle) && !err.contains("panicked"),
+            "{args:?}: {err}"
+        );
     }
     let _ = std::fs::remove_dir_all(&tmp);
 }

@@ -14,7 +14,10 @@ pub struct CwBvhBackend {
 impl CwBvhBackend {
     pub fn build(triangles: &[Triangle]) -> Self {
         if triangles.is_empty() {
-            return CwBvhBackend { bvh: None, tris: Vec::new() };
+            return CwBvhBackend {
+                bvh: None,
+                tris: Vec::new(),
+            };
         }
         let otris: Vec<obvhs::triangle::Triangle> = triangles
             .iter()
@@ -24,14 +27,27 @@ impl CwBvhBackend {
                 v2: Vec3A::from(t.v2),
             })
             .collect();
-        let bvh = build_cwbvh_from_tris(&otris, BvhBuildParams::medium_build(), &mut Duration::default());
-        let tris = bvh.primitive_indices.iter().map(|&i| (triangles[i as usize], i)).collect();
-        CwBvhBackend { bvh: Some(bvh), tris }
+        let bvh = build_cwbvh_from_tris(
+            &otris,
+            BvhBuildParams::medium_build(),
+            &mut Duration::default(),
+        );
+        let tris = bvh
+            .primitive_indices
+            .iter()
+            .map(|&i| (triangles[i as usize], i))
+            .collect();
+        CwBvhBackend {
+            bvh: Some(bvh),
+            tris,
+        }
     }
 
     #[inline]
     pub fn occluded<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, mut accept: F) -> bool {
-        let Some(bvh) = self.bvh.as_ref() else { return false };
+        let Some(bvh) = self.bvh.as_ref() else {
+            return false;
+        };
         let oray = obvhs_ray(ray);
         !bvh.ray_traverse_miss(oray, |_, id| {
             let (tri, prim) = self.tris[id];
@@ -43,7 +59,11 @@ impl CwBvhBackend {
     }
 
     #[inline]
-    pub fn intersect<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, mut accept: F) -> Option<Hit> {
+    pub fn intersect<F: FnMut(u32, f32, f32) -> bool>(
+        &self,
+        ray: &Ray,
+        mut accept: F,
+    ) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let oray = obvhs_ray(ray);
         let mut best: Option<Hit> = None;

@@ -103,10 +103,17 @@ mod tests {
     #[test]
     fn axis_aligned_rays_with_signed_zeros_hit() {
         let accel = Accel::build(Backend::Bvh, &quad(-1.0));
-        for d in [Vec3::new(0.0, 0.0, -1.0), Vec3::new(-0.0, -0.0, -1.0), Vec3::new(-0.0, 0.0, -1.0)] {
+        for d in [
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(-0.0, -0.0, -1.0),
+            Vec3::new(-0.0, 0.0, -1.0),
+        ] {
             for o in [Vec3::new(0.2, 0.1, 0.0), Vec3::ZERO] {
                 let ray = Ray::new(o, d, f32::INFINITY);
-                assert!(accel.intersect(&ray, |_, _, _| true).is_some(), "{d} from {o}");
+                assert!(
+                    accel.intersect(&ray, |_, _, _| true).is_some(),
+                    "{d} from {o}"
+                );
                 assert!(accel.occluded(&ray, |_, _, _| true), "{d} from {o}");
             }
         }

@@ -45,6 +45,10 @@ impl Triangle {
             return None;
         }
         let t = e2.dot(q) * inv;
-        if t > 0.0 && t < tmax { Some((t, b1, b2)) } else { None }
+        if t > 0.0 && t < tmax {
+            Some((t, b1, b2))
+        } else {
+            None
+        }
     }
 }

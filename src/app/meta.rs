@@ -12,13 +12,30 @@ use serde_json::{Value, json};
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 #[allow(clippy::too_many_arguments)]
-pub fn view_meta(scene: &Scene, ci: usize, s: &RenderSettings, film: &Film, seconds: f64, load_seconds: f64, sps: f64, complete: bool) -> Value {
+pub fn view_meta(
+    scene: &Scene,
+    ci: usize,
+    s: &RenderSettings,
+    film: &Film,
+    seconds: f64,
+    load_seconds: f64,
+    sps: f64,
+    complete: bool,
+) -> Value {
     let cam = &scene.cameras[ci];
     let rays = RayGen::new(cam, s.width, s.height);
     let m = cam.world_from_camera;
     let rows: Vec<[f32; 4]> = (0..4).map(|r| m.row(r).to_array()).collect();
     let mut channels: Vec<&str> = CHANNELS.to_vec();
-    channels.extend(["alpha.A", "var.R", "var.G", "var.B", "spp.Y", "object_id.I", "material_id.I"]);
+    channels.extend([
+        "alpha.A",
+        "var.R",
+        "var.G",
+        "var.B",
+        "spp.Y",
+        "object_id.I",
+        "material_id.I",
+    ]);
     json!({
         "renderer": { "name": "epbr", "version": VERSION },
         "complete": complete,

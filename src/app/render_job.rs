@@ -73,7 +73,10 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         want_x: !job.no_x && job.integrator == Integrator::Path,
         ..d
     };
-    if settings.width == 0 || settings.height == 0 || settings.width > MAX_SIDE || settings.height > MAX_SIDE
+    if settings.width == 0
+        || settings.height == 0
+        || settings.width > MAX_SIDE
+        || settings.height > MAX_SIDE
         || settings.width as u64 * settings.height as u64 > MAX_PIXELS
     {
         return Err(JobError::Invalid(format!(
@@ -82,10 +85,16 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         )));
     }
     if settings.spp == 0 || settings.spp > MAX_SPP {
-        return Err(JobError::Invalid(format!("--spp {} is out of range (1..={MAX_SPP})", settings.spp)));
+        return Err(JobError::Invalid(format!(
+            "--spp {} is out of range (1..={MAX_SPP})",
+            settings.spp
+        )));
     }
     if settings.max_depth == 0 || settings.max_depth > 1024 {
-        return Err(JobError::Invalid(format!("--max-depth {} is out of range (1..=1024)", settings.max_depth)));
+        return Err(JobError::Invalid(format!(
+            "--max-depth {} is out of range (1..=1024)",
+            settings.max_depth
+        )));
     }
     Ok(settings)
 }
@@ -96,7 +105,10 @@ fn cameras_for(job: &RenderJob, scene: &Scene) -> Result<Vec<usize>, JobError> {
         Some("all") => Ok((0..scene.cameras.len()).collect()),
         Some(name) => scene.camera_index(name).map(|i| vec![i]).ok_or_else(|| {
             let names: Vec<&str> = scene.cameras.iter().map(|c| c.name.as_str()).collect();
-            JobError::Invalid(format!("the scene has no camera named `{name}`; it has: {}", names.join(", ")))
+            JobError::Invalid(format!(
+                "the scene has no camera named `{name}`; it has: {}",
+                names.join(", ")
+            ))
         }),
     }
 }
@@ -111,18 +123,32 @@ pub fn run_render(job: &RenderJob) -> Result<Vec<RenderOutcome>, JobError> {
         }
     }
     let cams = cameras_for(job, &scene)?;
-    let base = job.out.clone().unwrap_or_else(|| Path::new("out").join(&scene.name));
+    let base = job
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(&scene.name));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(job.threads.unwrap_or(0))
         .build()
-        .map_err(|e| JobError::Invalid(format!("cannot start {} threads: {e}", job.threads.unwrap_or(0))))?;
+        .map_err(|e| {
+            JobError::Invalid(format!(
+                "cannot start {} threads: {e}",
+                job.threads.unwrap_or(0)
+            ))
+        })?;
     let world = pool.install(|| World::new(&scene, Backend::Bvh));
     let load_seconds = t_load.elapsed().as_secs_f64();
     let mut outcomes = Vec::new();
     for &ci in &cams {
-        let dir = if cams.len() > 1 { base.join(&scene.cameras[ci].name) } else { base.clone() };
+        let dir = if cams.len() > 1 {
+            base.join(&scene.cameras[ci].name)
+        } else {
+            base.clone()
+        };
         let settings = settings_for(job, &scene, ci)?;
-        outcomes.push(pool.install(|| render_view(job, &scene, &world, ci, &settings, &dir, load_seconds))?);
+        outcomes.push(
+            pool.install(|| render_view(job, &scene, &world, ci, &settings, &dir, load_seconds))?,
+        );
     }
     Ok(outcomes)
 }
@@ -133,24 +159,42 @@ fn progress_bar(job: &RenderJob, total: u64, label: &str) -> indicatif::Progress
     }
     let pb = indicatif::ProgressBar::new(total);
     pb.set_style(
-        indicatif::ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% {msg} elapsed {elapsed_precise} left {eta_precise}")
-            .unwrap()
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{prefix} [{bar:30}] {percent:>3}% {msg} elapsed {elapsed_precise} left {eta_precise}",
+        )
+        .unwrap()
+        .progress_chars("=> "),
     );
     pb.set_prefix(label.to_string());
     pb
 }
 
-fn render_view(job: &RenderJob, scene: &Scene, world: &World, ci: usize, settings: &RenderSettings, dir: &Path, load_seconds: f64) -> Result<RenderOutcome, JobError> {
+fn render_view(
+    job: &RenderJob,
+    scene: &Scene,
+    world: &World,
+    ci: usize,
+    settings: &RenderSettings,
+    dir: &Path,
+    load_seconds: f64,
+) -> Result<RenderOutcome, JobError> {
     let cam = &scene.cameras[ci];
-    std::fs::create_dir_all(dir).map_err(|e| crate::output::OutputError::Io { path: dir.to_path_buf(), source: e })?;
+    std::fs::create_dir_all(dir).map_err(|e| crate::output::OutputError::Io {
+        path: dir.to_path_buf(),
+        source: e,
+    })?;
     let rays = RayGen::new(cam, settings.width, settings.height);
     let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth } }).to_string();
     let ckpt = dir.join("checkpoint.bin");
     let mut film = match job.resume && ckpt.is_file() {
         true => match checkpoint::load(&ckpt, &fingerprint)? {
             Some(f) => f,
-            None => return Err(JobError::Invalid(format!("{} was made with other settings (scene, camera, resolution, seed, depth or mode); remove it or render without --resume", ckpt.display()))),
+            None => {
+                return Err(JobError::Invalid(format!(
+                    "{} was made with other settings (scene, camera, resolution, seed, depth or mode); remove it or render without --resume",
+                    ckpt.display()
+                )));
+            }
         },
         false => Film::new(settings.width, settings.height),
     };
@@ -167,13 +211,28 @@ fn render_view(job: &RenderJob, scene: &Scene, world: &World, ci: usize, setting
     while film.spp_done < settings.spp {
         let s0 = film.spp_done;
         let s1 = s0 + 1;
-        render_pass(world, &rays, settings, &mut film, s0, s1, &|rows| pb.inc(rows));
+        render_pass(world, &rays, settings, &mut film, s0, s1, &|rows| {
+            pb.inc(rows)
+        });
         let done = (film.spp_done - start_spp) as f64 * film.pixels.len() as f64;
-        pb.set_message(format!("{:.2} Msamples/s", done / start.elapsed().as_secs_f64().max(1e-9) / 1e6));
+        pb.set_message(format!(
+            "{:.2} Msamples/s",
+            done / start.elapsed().as_secs_f64().max(1e-9) / 1e6
+        ));
         let interrupted = INTERRUPTED.load(Ordering::SeqCst);
         if film.spp_done < settings.spp && (interrupted || last_write.elapsed() >= interval) {
             checkpoint::save(&ckpt, &film, &fingerprint)?;
-            write_outputs(scene, ci, settings, &film, dir, start.elapsed().as_secs_f64(), load_seconds, start_spp, false)?;
+            write_outputs(
+                scene,
+                ci,
+                settings,
+                &film,
+                dir,
+                start.elapsed().as_secs_f64(),
+                load_seconds,
+                start_spp,
+                false,
+            )?;
             last_write = Instant::now();
             if interrupted {
                 pb.abandon();
@@ -183,16 +242,42 @@ fn render_view(job: &RenderJob, scene: &Scene, world: &World, ci: usize, setting
     }
     pb.finish();
     let seconds = start.elapsed().as_secs_f64();
-    let samples_per_second = write_outputs(scene, ci, settings, &film, dir, seconds, load_seconds, start_spp, true)?;
+    let samples_per_second = write_outputs(
+        scene,
+        ci,
+        settings,
+        &film,
+        dir,
+        seconds,
+        load_seconds,
+        start_spp,
+        true,
+    )?;
     if ckpt.exists() {
         let _ = std::fs::remove_file(&ckpt);
     }
-    Ok(RenderOutcome { dir: dir.to_path_buf(), camera: cam.name.clone(), seconds, samples_per_second, dropped: film.dropped() })
+    Ok(RenderOutcome {
+        dir: dir.to_path_buf(),
+        camera: cam.name.clone(),
+        seconds,
+        samples_per_second,
+        dropped: film.dropped(),
+    })
 }
 
 /// Write beauty, buffers, previews and metadata; returns samples per second.
 #[allow(clippy::too_many_arguments)]
-fn write_outputs(scene: &Scene, ci: usize, settings: &RenderSettings, film: &Film, dir: &Path, seconds: f64, load_seconds: f64, start_spp: u32, complete: bool) -> Result<f64, JobError> {
+fn write_outputs(
+    scene: &Scene,
+    ci: usize,
+    settings: &RenderSettings,
+    film: &Film,
+    dir: &Path,
+    seconds: f64,
+    load_seconds: f64,
+    start_spp: u32,
+    complete: bool,
+) -> Result<f64, JobError> {
     let (w, h) = (film.width, film.height);
     let beauty = images::beauty_channels(film);
     exr_io::write_exr(&dir.join("beauty.exr"), w, h, &beauty)?;
@@ -204,7 +289,16 @@ fn write_outputs(scene: &Scene, ci: usize, settings: &RenderSettings, film: &Fil
     }
     let samples = (film.spp_done - start_spp) as f64 * film.pixels.len() as f64;
     let sps = samples / seconds.max(1e-9);
-    let meta = view_meta(scene, ci, settings, film, seconds, load_seconds, sps, complete);
+    let meta = view_meta(
+        scene,
+        ci,
+        settings,
+        film,
+        seconds,
+        load_seconds,
+        sps,
+        complete,
+    );
     let text = serde_json::to_string_pretty(&meta).expect("metadata serialises");
     write_bytes_atomic(&dir.join("meta.json"), text.as_bytes())?;
     Ok(sps)

@@ -16,7 +16,16 @@ impl Distribution1D {
     /// uniform.
     pub fn new(weights: &[f32]) -> Self {
         let n = weights.len();
-        let mut total: f64 = weights.iter().map(|&w| if w.is_finite() && w > 0.0 { w as f64 } else { 0.0 }).sum();
+        let mut total: f64 = weights
+            .iter()
+            .map(|&w| {
+                if w.is_finite() && w > 0.0 {
+                    w as f64
+                } else {
+                    0.0
+                }
+            })
+            .sum();
         let uniform = !(total > 0.0);
         if uniform {
             total = n as f64;
@@ -26,7 +35,13 @@ impl Distribution1D {
         let mut acc = 0.0f64;
         cdf.push(0.0);
         for &w in weights {
-            let w = if uniform { 1.0 } else if w.is_finite() && w > 0.0 { w as f64 } else { 0.0 };
+            let w = if uniform {
+                1.0
+            } else if w.is_finite() && w > 0.0 {
+                w as f64
+            } else {
+                0.0
+            };
             pmf.push((w / total) as f32);
             acc += w;
             cdf.push((acc / total) as f32);
@@ -34,7 +49,11 @@ impl Distribution1D {
         if let Some(last) = cdf.last_mut() {
             *last = 1.0;
         }
-        Distribution1D { pmf, cdf, total: if uniform { 0.0 } else { total } }
+        Distribution1D {
+            pmf,
+            cdf,
+            total: if uniform { 0.0 } else { total },
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -50,7 +69,11 @@ impl Distribution1D {
     pub fn sample(&self, u: f32) -> (usize, f32, f32) {
         let n = self.pmf.len();
         // First i with cdf[i+1] > u, skipping zero-probability items.
-        let mut i = self.cdf.partition_point(|&c| c <= u).saturating_sub(1).min(n - 1);
+        let mut i = self
+            .cdf
+            .partition_point(|&c| c <= u)
+            .saturating_sub(1)
+            .min(n - 1);
         while self.pmf[i] == 0.0 && i + 1 < n {
             i += 1;
         }
@@ -58,7 +81,11 @@ impl Distribution1D {
             i -= 1;
         }
         let p = self.pmf[i];
-        let rem = if p > 0.0 { ((u - self.cdf[i]) / p).clamp(0.0, 1.0 - f32::EPSILON / 2.0) } else { 0.0 };
+        let rem = if p > 0.0 {
+            ((u - self.cdf[i]) / p).clamp(0.0, 1.0 - f32::EPSILON / 2.0)
+        } else {
+            0.0
+        };
         (i, p, rem)
     }
 }
@@ -77,7 +104,12 @@ impl Distribution2D {
         assert_eq!(weights.len(), width * height);
         let rows: Vec<Distribution1D> = weights.chunks(width).map(Distribution1D::new).collect();
         let row_w: Vec<f32> = rows.iter().map(|r| r.total as f32).collect();
-        Distribution2D { width, height, marginal: Distribution1D::new(&row_w), rows }
+        Distribution2D {
+            width,
+            height,
+            marginal: Distribution1D::new(&row_w),
+            rows,
+        }
     }
 
     /// Returns ((u, v) in [0,1)^2, density with respect to area on [0,1)^2).
@@ -85,7 +117,10 @@ impl Distribution2D {
     pub fn sample(&self, u: glam::Vec2) -> (glam::Vec2, f32) {
         let (y, py, ry) = self.marginal.sample(u.y);
         let (x, px, rx) = self.rows[y].sample(u.x);
-        let uv = glam::Vec2::new((x as f32 + rx) / self.width as f32, (y as f32 + ry) / self.height as f32);
+        let uv = glam::Vec2::new(
+            (x as f32 + rx) / self.width as f32,
+            (y as f32 + ry) / self.height as f32,
+        );
         (uv, py * px * (self.width * self.height) as f32)
     }
 
@@ -131,12 +166,18 @@ mod tests {
         let mut integral = 0.0;
         for i in 0..30 {
             for j in 0..20 {
-                integral += d.pdf(glam::Vec2::new((i as f32 + 0.5) / 30.0, (j as f32 + 0.5) / 20.0)) / 600.0;
+                integral += d.pdf(glam::Vec2::new(
+                    (i as f32 + 0.5) / 30.0,
+                    (j as f32 + 0.5) / 20.0,
+                )) / 600.0;
             }
         }
         assert!((integral - 1.0).abs() < 1e-4);
         for i in 0..100 {
-            let u = glam::Vec2::new((i as f32 * 0.618_034).fract(), (i as f32 * 0.754_877).fract());
+            let u = glam::Vec2::new(
+                (i as f32 * 0.618_034).fract(),
+                (i as f32 * 0.754_877).fract(),
+            );
             let (uv, p) = d.sample(u);
             assert!((p - d.pdf(uv)).abs() < 1e-4 * p.max(1.0), "{uv} {p}");
         }

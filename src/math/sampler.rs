@@ -27,7 +27,12 @@ pub fn hash_u32(mut x: u32) -> u32 {
 /// Hash of several words, order-sensitive.
 #[inline]
 pub fn hash_combine(seed: u32, v: u32) -> u32 {
-    hash_u32(seed ^ v.wrapping_add(0x9e37_79b9).wrapping_add(seed << 6).wrapping_add(seed >> 2))
+    hash_u32(
+        seed ^ v
+            .wrapping_add(0x9e37_79b9)
+            .wrapping_add(seed << 6)
+            .wrapping_add(seed >> 2),
+    )
 }
 
 /// A u32 mapped to [0, 1): the top 24 bits, so the result is never 1.0.
@@ -37,7 +42,17 @@ pub fn u32_to_unit(x: u32) -> f32 {
 }
 
 /// Which stream a [`Sampler`] draws.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum SamplerKind {
     Independent,
@@ -123,7 +138,13 @@ impl Sampler {
     pub fn with_kind(kind: SamplerKind, seed: u32, pixel: u32, sample: u32) -> Self {
         let pixel_key = hash_combine(hash_u32(seed), pixel);
         let key = hash_combine(pixel_key, sample);
-        Sampler { kind, key, pixel_key, sample, dim: 0 }
+        Sampler {
+            kind,
+            key,
+            pixel_key,
+            sample,
+            dim: 0,
+        }
     }
 
     /// The shuffled sample index and the scramble key of the dimension pair at `dim`.
@@ -197,7 +218,10 @@ mod tests {
             sum += x as f64;
         }
         assert!((sum / n as f64 - 0.5).abs() < 0.005);
-        assert_ne!(Sampler::new(7, 123, 5).next_1d(), Sampler::new(7, 123, 4).next_1d());
+        assert_ne!(
+            Sampler::new(7, 123, 5).next_1d(),
+            Sampler::new(7, 123, 4).next_1d()
+        );
     }
 
     #[test]
@@ -206,7 +230,9 @@ mod tests {
             assert_eq!(sobol_dim1(i), sobol_dim1_bitwise(i));
         }
         // The first points of the sequence's second dimension: 0, 1/2, 3/4, 1/4.
-        let f: Vec<f64> = (0..4).map(|i| sobol_dim1(i) as f64 / 4294967296.0).collect();
+        let f: Vec<f64> = (0..4)
+            .map(|i| sobol_dim1(i) as f64 / 4294967296.0)
+            .collect();
         assert_eq!(f, vec![0.0, 0.5, 0.75, 0.25]);
     }
 
@@ -224,13 +250,19 @@ mod tests {
                     assert!((0.0..1.0).contains(&u.x) && (0.0..1.0).contains(&u.y));
                     cells[(u.y * 16.0) as usize * 16 + (u.x * 16.0) as usize] += 1;
                 }
-                assert!(cells.iter().all(|&c| c == 1), "pixel {pixel} dim {skip}: {cells:?}");
+                assert!(
+                    cells.iter().all(|&c| c == 1),
+                    "pixel {pixel} dim {skip}: {cells:?}"
+                );
             }
         }
         // Across pixels the points are independent scrambles: the mean over many pixels of
         // one sample's value is 1/2.
         let n = 20_000;
-        let mean: f64 = (0..n).map(|p| Sampler::with_kind(SamplerKind::Sobol, 1, p, 0).next_1d() as f64).sum::<f64>() / n as f64;
+        let mean: f64 = (0..n)
+            .map(|p| Sampler::with_kind(SamplerKind::Sobol, 1, p, 0).next_1d() as f64)
+            .sum::<f64>()
+            / n as f64;
         assert!((mean - 0.5).abs() < 0.01, "{mean}");
     }
 }

@@ -13,7 +13,12 @@ const MAGIC: &[u8; 8] = b"EPBRCKP1";
 pub fn save(path: &Path, film: &Film, fingerprint: &str) -> Result<(), OutputError> {
     let mut b = Vec::with_capacity(64 + film.pixels.len() * (12 + 8 * (9 + NX) + 8));
     b.extend_from_slice(MAGIC);
-    for v in [film.width, film.height, film.spp_done, fingerprint.len() as u32] {
+    for v in [
+        film.width,
+        film.height,
+        film.spp_done,
+        fingerprint.len() as u32,
+    ] {
         b.extend_from_slice(&v.to_le_bytes());
     }
     b.extend_from_slice(fingerprint.as_bytes());
@@ -34,8 +39,14 @@ pub fn save(path: &Path, film: &Film, fingerprint: &str) -> Result<(), OutputErr
 
 /// Load a checkpoint; `Ok(None)` when it was made with other settings.
 pub fn load(path: &Path, fingerprint: &str) -> Result<Option<Film>, OutputError> {
-    let bad = |m: &str| OutputError::Read { path: path.to_path_buf(), message: m.to_string() };
-    let bytes = std::fs::read(path).map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e })?;
+    let bad = |m: &str| OutputError::Read {
+        path: path.to_path_buf(),
+        message: m.to_string(),
+    };
+    let bytes = std::fs::read(path).map_err(|e| OutputError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
     let mut r = Reader { b: &bytes, at: 0 };
     if r.take(8).ok_or_else(|| bad("truncated"))? != MAGIC {
         return Err(bad("not an epbr checkpoint"));
@@ -54,8 +65,19 @@ pub fn load(path: &Path, fingerprint: &str) -> Result<Option<Film>, OutputError>
     let mut film = Film::new(width, height);
     film.spp_done = spp_done;
     for p in film.pixels.iter_mut() {
-        *p = PixelAccum { n: r.u32().unwrap(), hits: r.u32().unwrap(), dropped: r.u32().unwrap(), ..PixelAccum::default() };
-        for v in p.sum.iter_mut().chain(p.sq.iter_mut()).chain(p.miss_le.iter_mut()).chain(p.x.iter_mut()) {
+        *p = PixelAccum {
+            n: r.u32().unwrap(),
+            hits: r.u32().unwrap(),
+            dropped: r.u32().unwrap(),
+            ..PixelAccum::default()
+        };
+        for v in p
+            .sum
+            .iter_mut()
+            .chain(p.sq.iter_mut())
+            .chain(p.miss_le.iter_mut())
+            .chain(p.x.iter_mut())
+        {
             *v = r.f64().unwrap();
         }
     }
@@ -78,9 +100,11 @@ impl<'a> Reader<'a> {
         Some(s)
     }
     fn u32(&mut self) -> Option<u32> {
-        self.take(4).map(|s| u32::from_le_bytes(s.try_into().unwrap()))
+        self.take(4)
+            .map(|s| u32::from_le_bytes(s.try_into().unwrap()))
     }
     fn f64(&mut self) -> Option<f64> {
-        self.take(8).map(|s| f64::from_le_bytes(s.try_into().unwrap()))
+        self.take(8)
+            .map(|s| f64::from_le_bytes(s.try_into().unwrap()))
     }
 }

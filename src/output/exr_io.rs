@@ -7,7 +7,12 @@ use exr::prelude::*;
 use std::path::Path;
 
 /// Write channels of a `width` x `height` image (row-major, row 0 at the top).
-pub fn write_exr(path: &Path, width: u32, height: u32, channels: &[Channel]) -> std::result::Result<(), OutputError> {
+pub fn write_exr(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channels: &[Channel],
+) -> std::result::Result<(), OutputError> {
     let list: Vec<AnyChannel<FlatSamples>> = channels
         .iter()
         .map(|c| {
@@ -18,11 +23,23 @@ pub fn write_exr(path: &Path, width: u32, height: u32, channels: &[Channel]) -> 
             AnyChannel::new(c.name.as_str(), samples)
         })
         .collect();
-    let encoding = Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
-    let layer = Layer::new((width as usize, height as usize), LayerAttributes::default(), encoding, AnyChannels::sort(list.into()));
+    let encoding = Encoding {
+        compression: Compression::ZIP16,
+        blocks: Blocks::ScanLines,
+        line_order: LineOrder::Increasing,
+    };
+    let layer = Layer::new(
+        (width as usize, height as usize),
+        LayerAttributes::default(),
+        encoding,
+        AnyChannels::sort(list.into()),
+    );
     let image = Image::from_layer(layer);
     write_atomic(path, |tmp| {
-        image.write().to_file(tmp).map_err(|e| OutputError::Exr { path: path.to_path_buf(), message: e.to_string() })
+        image.write().to_file(tmp).map_err(|e| OutputError::Exr {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
     })
 }
 
@@ -35,7 +52,10 @@ pub struct ExrImage {
 
 impl ExrImage {
     pub fn channel(&self, name: &str) -> Option<&[f32]> {
-        self.channels.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice())
+        self.channels
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
     }
 }
 
@@ -48,14 +68,26 @@ pub fn read_exr(path: &Path) -> std::result::Result<ExrImage, OutputError> {
         .first_valid_layer()
         .all_attributes()
         .from_file(path)
-        .map_err(|e| OutputError::Read { path: path.to_path_buf(), message: e.to_string() })?;
+        .map_err(|e| OutputError::Read {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
     let layer = img.layer_data;
     let size = layer.size;
     let channels = layer
         .channel_data
         .list
         .iter()
-        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect::<Vec<f32>>()))
+        .map(|c| {
+            (
+                c.name.to_string(),
+                c.sample_data.values_as_f32().collect::<Vec<f32>>(),
+            )
+        })
         .collect();
-    Ok(ExrImage { width: size.0, height: size.1, channels })
+    Ok(ExrImage {
+        width: size.0,
+        height: size.1,
+        channels,
+    })
 }

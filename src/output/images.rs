@@ -18,36 +18,61 @@ pub struct Channel {
 
 impl Channel {
     pub fn f32(name: &str, data: Vec<f32>) -> Self {
-        Channel { name: name.to_string(), data: ChannelData::F32(data) }
+        Channel {
+            name: name.to_string(),
+            data: ChannelData::F32(data),
+        }
     }
 }
 
 /// The beauty image as R, G, B channels.
 pub fn beauty_channels(film: &Film) -> Vec<Channel> {
     let means: Vec<[f32; 3]> = film.pixels.iter().map(|p| p.mean()).collect();
-    ["R", "G", "B"].iter().enumerate().map(|(c, n)| Channel::f32(n, means.iter().map(|m| m[c]).collect())).collect()
+    ["R", "G", "B"]
+        .iter()
+        .enumerate()
+        .map(|(c, n)| Channel::f32(n, means.iter().map(|m| m[c]).collect()))
+        .collect()
 }
 
 /// Every intrinsic buffer plus the statistics channels and ids.
 pub fn x_channels(film: &Film) -> Vec<Channel> {
     let records: Vec<[f32; NX]> = film.pixels.iter().map(|p| p.x_mean()).collect();
-    let mut out: Vec<Channel> =
-        CHANNELS.iter().enumerate().map(|(i, n)| Channel::f32(n, records.iter().map(|r| r[i]).collect())).collect();
-    out.push(Channel::f32("alpha.A", film.pixels.iter().map(|p| p.alpha()).collect()));
+    let mut out: Vec<Channel> = CHANNELS
+        .iter()
+        .enumerate()
+        .map(|(i, n)| Channel::f32(n, records.iter().map(|r| r[i]).collect()))
+        .collect();
+    out.push(Channel::f32(
+        "alpha.A",
+        film.pixels.iter().map(|p| p.alpha()).collect(),
+    ));
     let vars: Vec<[f32; 3]> = film.pixels.iter().map(|p| p.var_of_mean()).collect();
     for (c, n) in ["var.R", "var.G", "var.B"].iter().enumerate() {
         out.push(Channel::f32(n, vars.iter().map(|v| v[c]).collect()));
     }
-    out.push(Channel::f32("spp.Y", film.pixels.iter().map(|p| p.n as f32).collect()));
-    out.push(Channel { name: "object_id.I".into(), data: ChannelData::U32(film.object_id.clone()) });
-    out.push(Channel { name: "material_id.I".into(), data: ChannelData::U32(film.material_id.clone()) });
+    out.push(Channel::f32(
+        "spp.Y",
+        film.pixels.iter().map(|p| p.n as f32).collect(),
+    ));
+    out.push(Channel {
+        name: "object_id.I".into(),
+        data: ChannelData::U32(film.object_id.clone()),
+    });
+    out.push(Channel {
+        name: "material_id.I".into(),
+        data: ChannelData::U32(film.material_id.clone()),
+    });
     out
 }
 
 /// Find a float channel by name.
 pub fn find<'a>(channels: &'a [Channel], name: &str) -> Option<&'a [f32]> {
-    channels.iter().find(|c| c.name == name).and_then(|c| match &c.data {
-        ChannelData::F32(v) => Some(v.as_slice()),
-        ChannelData::U32(_) => None,
-    })
+    channels
+        .iter()
+        .find(|c| c.name == name)
+        .and_then(|c| match &c.data {
+            ChannelData::F32(v) => Some(v.as_slice()),
+            ChannelData::U32(_) => None,
+        })
 }

@@ -16,7 +16,10 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     #[error("cannot write {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("cannot write EXR {path}: {message}")]
     Exr { path: PathBuf, message: String },
     #[error("cannot read {path}: {message}")]
@@ -24,15 +27,26 @@ pub enum OutputError {
 }
 
 fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(format!(".tmp{}", std::process::id()));
     path.with_file_name(name)
 }
 
 /// Write `path` atomically with the bytes `write` produces into a temporary file.
-pub fn write_atomic(path: &Path, write: impl FnOnce(&Path) -> Result<(), OutputError>) -> Result<(), OutputError> {
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), OutputError>,
+) -> Result<(), OutputError> {
     let tmp = tmp_path(path);
-    let res = write(&tmp).and_then(|_| std::fs::rename(&tmp, path).map_err(|e| OutputError::Io { path: path.to_path_buf(), source: e }));
+    let res = write(&tmp).and_then(|_| {
+        std::fs::rename(&tmp, path).map_err(|e| OutputError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })
+    });
     if res.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -42,7 +56,10 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&Path) -> Result<(), OutputE
 /// Write bytes atomically.
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     write_atomic(path, |tmp| {
-        let io = |e| OutputError::Io { path: path.to_path_buf(), source: e };
+        let io = |e| OutputError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        };
         let mut f = std::fs::File::create(tmp).map_err(io)?;
         f.write_all(bytes).map_err(io)?;
         f.sync_all().map_err(io)

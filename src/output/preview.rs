@@ -9,8 +9,18 @@ use std::path::Path;
 
 fn save_rgb(path: &Path, width: u32, height: u32, rgb: Vec<u8>) -> Result<(), OutputError> {
     write_atomic(path, |tmp| {
-        image::save_buffer_with_format(tmp, &rgb, width, height, image::ColorType::Rgb8, image::ImageFormat::Png)
-            .map_err(|e| OutputError::Exr { path: path.to_path_buf(), message: e.to_string() })
+        image::save_buffer_with_format(
+            tmp,
+            &rgb,
+            width,
+            height,
+            image::ColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| OutputError::Exr {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
     })
 }
 
@@ -32,12 +42,24 @@ enum Map {
 }
 
 /// Write a preview of channels `names` (1 or 3 of them) to `path`.
-fn preview(path: &Path, width: u32, height: u32, channels: &[Channel], names: &[&str], map: Map) -> Result<(), OutputError> {
+fn preview(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channels: &[Channel],
+    names: &[&str],
+    map: Map,
+) -> Result<(), OutputError> {
     let data: Vec<&[f32]> = names.iter().filter_map(|n| find(channels, n)).collect();
     if data.len() != names.len() {
         return Ok(());
     }
-    let (lo, hi) = data[0].iter().filter(|v| v.is_finite()).fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let (lo, hi) = data[0]
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     let n = width as usize * height as usize;
     let mut rgb = Vec::with_capacity(n * 3);
     for i in 0..n {
@@ -61,23 +83,65 @@ fn preview(path: &Path, width: u32, height: u32, channels: &[Channel], names: &[
 }
 
 /// The beauty preview.
-pub fn write_beauty_png(path: &Path, width: u32, height: u32, beauty: &[Channel]) -> Result<(), OutputError> {
+pub fn write_beauty_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    beauty: &[Channel],
+) -> Result<(), OutputError> {
     preview(path, width, height, beauty, &["R", "G", "B"], Map::Srgb)
 }
 
 /// One PNG per intrinsic buffer, into folder `dir`.
 pub fn write_x_pngs(dir: &Path, width: u32, height: u32, x: &[Channel]) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(|e| OutputError::Io { path: dir.to_path_buf(), source: e })?;
+    std::fs::create_dir_all(dir).map_err(|e| OutputError::Io {
+        path: dir.to_path_buf(),
+        source: e,
+    })?;
     let rgb = |p: &str| [format!("{p}.R"), format!("{p}.G"), format!("{p}.B")];
     for p in ["A", "Le", "E", "S1", "S2", "Q", "B"] {
         let n = rgb(p);
         let names: Vec<&str> = n.iter().map(|s| s.as_str()).collect();
-        preview(&dir.join(format!("{p}.png")), width, height, x, &names, Map::Srgb)?;
+        preview(
+            &dir.join(format!("{p}.png")),
+            width,
+            height,
+            x,
+            &names,
+            Map::Srgb,
+        )?;
     }
-    preview(&dir.join("N.png"), width, height, x, &["N.X", "N.Y", "N.Z"], Map::Normal)?;
-    preview(&dir.join("Nw.png"), width, height, x, &["Nw.X", "Nw.Y", "Nw.Z"], Map::Normal)?;
-    for (file, ch) in [("R", "R.Y"), ("M", "M.Y"), ("T", "T.Y"), ("ks", "ks.Y"), ("alpha", "alpha.A")] {
-        preview(&dir.join(format!("{file}.png")), width, height, x, &[ch], Map::Linear)?;
+    preview(
+        &dir.join("N.png"),
+        width,
+        height,
+        x,
+        &["N.X", "N.Y", "N.Z"],
+        Map::Normal,
+    )?;
+    preview(
+        &dir.join("Nw.png"),
+        width,
+        height,
+        x,
+        &["Nw.X", "Nw.Y", "Nw.Z"],
+        Map::Normal,
+    )?;
+    for (file, ch) in [
+        ("R", "R.Y"),
+        ("M", "M.Y"),
+        ("T", "T.Y"),
+        ("ks", "ks.Y"),
+        ("alpha", "alpha.A"),
+    ] {
+        preview(
+            &dir.join(format!("{file}.png")),
+            width,
+            height,
+            x,
+            &[ch],
+            Map::Linear,
+        )?;
     }
     preview(&dir.join("D.png"), width, height, x, &["D.Z"], Map::Range)?;
     Ok(())

@@ -8,9 +8,9 @@ pub const NX: usize = 34;
 
 /// EXR channel names of the surface record, in record order.
 pub const CHANNELS: [&str; NX] = [
-    "N.X", "N.Y", "N.Z", "Nw.X", "Nw.Y", "Nw.Z", "D.Z", "dist.Z", "A.R", "A.G", "A.B", "R.Y", "M.Y", "T.Y", "ior.Y", "ks.Y",
-    "Le.R", "Le.G", "Le.B", "E.R", "E.G", "E.B", "S1.R", "S1.G", "S1.B", "S2.R", "S2.G", "S2.B", "Q.R", "Q.G", "Q.B", "B.R",
-    "B.G", "B.B",
+    "N.X", "N.Y", "N.Z", "Nw.X", "Nw.Y", "Nw.Z", "D.Z", "dist.Z", "A.R", "A.G", "A.B", "R.Y",
+    "M.Y", "T.Y", "ior.Y", "ks.Y", "Le.R", "Le.G", "Le.B", "E.R", "E.G", "E.B", "S1.R", "S1.G",
+    "S1.B", "S2.R", "S2.G", "S2.B", "Q.R", "Q.G", "Q.B", "B.R", "B.G", "B.B",
 ];
 
 /// Offsets of the named groups inside the record.

@@ -19,7 +19,11 @@ pub struct RayGen {
 impl RayGen {
     pub fn new(cam: &Camera, width: u32, height: u32) -> Self {
         let m = cam.world_from_camera;
-        let rot = Mat3::from_cols(m.x_axis.truncate().normalize(), m.y_axis.truncate().normalize(), m.z_axis.truncate().normalize());
+        let rot = Mat3::from_cols(
+            m.x_axis.truncate().normalize(),
+            m.y_axis.truncate().normalize(),
+            m.z_axis.truncate().normalize(),
+        );
         RayGen {
             origin: cam.origin(),
             world_from_camera: rot,

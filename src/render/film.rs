@@ -21,7 +21,15 @@ pub struct PixelAccum {
 
 impl Default for PixelAccum {
     fn default() -> Self {
-        PixelAccum { n: 0, hits: 0, dropped: 0, sum: [0.0; 3], sq: [0.0; 3], miss_le: [0.0; 3], x: [0.0; NX] }
+        PixelAccum {
+            n: 0,
+            hits: 0,
+            dropped: 0,
+            sum: [0.0; 3],
+            sq: [0.0; 3],
+            miss_le: [0.0; 3],
+            x: [0.0; NX],
+        }
     }
 }
 
@@ -100,7 +108,11 @@ impl PixelAccum {
     }
 
     pub fn alpha(&self) -> f32 {
-        if self.n == 0 { 0.0 } else { self.hits as f32 / self.n as f32 }
+        if self.n == 0 {
+            0.0
+        } else {
+            self.hits as f32 / self.n as f32
+        }
     }
 }
 

@@ -24,7 +24,17 @@ use rayon::prelude::*;
 use world::World;
 
 /// Which integrator to run.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Integrator {
     /// Path tracing with light sampling and MIS (the default).
@@ -92,32 +102,60 @@ const B_STREAM: u32 = 0xB0B0_1234;
 
 /// Accumulate samples `[s0, s1)` of every pixel into `film`; `progress(rows_done)` is called
 /// as rows finish (from worker threads).
-pub fn render_pass(world: &World, rays: &RayGen, settings: &RenderSettings, film: &mut Film, s0: u32, s1: u32, progress: &(dyn Fn(u64) + Sync)) {
+pub fn render_pass(
+    world: &World,
+    rays: &RayGen,
+    settings: &RenderSettings,
+    film: &mut Film,
+    s0: u32,
+    s1: u32,
+    progress: &(dyn Fn(u64) + Sync),
+) {
     let ps = settings.path_settings();
     let w = film.width as usize;
-    film.pixels.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
-        for (x, acc) in row.iter_mut().enumerate() {
-            let pixel = (y * w + x) as u32;
-            for s in s0..s1 {
-                let mut sampler = Sampler::with_kind(settings.sampler, settings.seed, pixel, s);
-                let j = sampler.next_2d();
-                let (ox, oy) = if settings.pixel_center { (0.5, 0.5) } else { (j.x, j.y) };
-                let ray = rays.ray(x as f32 + ox, y as f32 + oy);
-                let rec = match settings.integrator {
-                    Integrator::Path => {
-                        let mut bs = Sampler::with_kind(settings.sampler, settings.seed ^ B_STREAM, pixel, s);
-                        path::camera_sample(world, &ps, ray, &rays.camera_from_world, settings.want_x, &mut sampler, &mut bs)
-                    }
-                    Integrator::Naive => buffers::SampleRecord {
-                        beauty: naive::radiance(world, &ps, ray, &mut sampler),
-                        ..Default::default()
-                    },
-                };
-                acc.add(&rec, settings.want_x);
+    film.pixels
+        .par_chunks_mut(w)
+        .enumerate()
+        .for_each(|(y, row)| {
+            for (x, acc) in row.iter_mut().enumerate() {
+                let pixel = (y * w + x) as u32;
+                for s in s0..s1 {
+                    let mut sampler = Sampler::with_kind(settings.sampler, settings.seed, pixel, s);
+                    let j = sampler.next_2d();
+                    let (ox, oy) = if settings.pixel_center {
+                        (0.5, 0.5)
+                    } else {
+                        (j.x, j.y)
+                    };
+                    let ray = rays.ray(x as f32 + ox, y as f32 + oy);
+                    let rec = match settings.integrator {
+                        Integrator::Path => {
+                            let mut bs = Sampler::with_kind(
+                                settings.sampler,
+                                settings.seed ^ B_STREAM,
+                                pixel,
+                                s,
+                            );
+                            path::camera_sample(
+                                world,
+                                &ps,
+                                ray,
+                                &rays.camera_from_world,
+                                settings.want_x,
+                                &mut sampler,
+                                &mut bs,
+                            )
+                        }
+                        Integrator::Naive => buffers::SampleRecord {
+                            beauty: naive::radiance(world, &ps, ray, &mut sampler),
+                            ..Default::default()
+                        },
+                    };
+                    acc.add(&rec, settings.want_x);
+                }
             }
-        }
-        progress(1);
-    });
+            progress(1);
+        });
     film.spp_done = s1;
 }
 
@@ -131,7 +169,10 @@ pub fn render_ids(world: &World, rays: &RayGen, film: &mut Film) {
             match world.intersect(&ray, u32::MAX) {
                 Some(h) => {
                     let pr = world.prims[h.prim as usize];
-                    (pr.mesh + 1, world.scene.meshes[pr.mesh as usize].material + 1)
+                    (
+                        pr.mesh + 1,
+                        world.scene.meshes[pr.mesh as usize].material + 1,
+                    )
                 }
                 None => (0, 0),
             }

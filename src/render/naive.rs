@@ -32,7 +32,9 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, sampler: &mut Sam
         let u_lobe = sampler.next_1d();
         let u = sampler.next_2d();
         let u_rr = sampler.next_1d();
-        let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else { break };
+        let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
+            break;
+        };
         beta *= bs.weight;
         if bs.delta && bs.lobe == Lobe::Transmission {
             crossings += 1;

@@ -71,7 +71,11 @@ fn direct(world: &World, sh: &Shading, wo: Vec3, sampler: &mut Sampler) -> Optio
         None => (ls.value, ls.dist, u32::MAX),
     };
     let tr = transmittance(world, origin, ls.wi, dist, sh.hit.prim, light_prim)?;
-    let w = if ls.delta { 1.0 } else { power_heuristic(ls.pdf, sh.pdf(wo, ls.wi) * tr.lobe_prob) };
+    let w = if ls.delta {
+        1.0
+    } else {
+        power_heuristic(ls.pdf, sh.pdf(wo, ls.wi) * tr.lobe_prob)
+    };
     let c = value * tr.value * (w * sh.abs_cos(ls.wi) / ls.pdf);
     c.is_finite().then_some((k, c))
 }
@@ -88,7 +92,15 @@ fn emission_weight(world: &World, sh: &Shading, prev: Prev) -> f32 {
 }
 
 /// Radiance arriving along `ray` (segment number `depth`), estimated by a path.
-pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, mut skip: u32, mut depth: u32, mut prev: Prev, sampler: &mut Sampler) -> Vec3 {
+pub fn radiance(
+    world: &World,
+    s: &PathSettings,
+    mut ray: Ray,
+    mut skip: u32,
+    mut depth: u32,
+    mut prev: Prev,
+    sampler: &mut Sampler,
+) -> Vec3 {
     let mut l = Vec3::ZERO;
     let mut beta = Vec3::ONE;
     let mut crossings = 0;
@@ -122,7 +134,9 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, mut skip: u32, mu
         let u_lobe = sampler.next_1d();
         let u = sampler.next_2d();
         let u_rr = sampler.next_1d();
-        let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else { break };
+        let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
+            break;
+        };
         beta *= bs.weight;
         if bs.delta && bs.lobe == Lobe::Transmission {
             crossings += 1;
@@ -130,12 +144,22 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, mut skip: u32, mu
                 break;
             }
             if let Prev::Vertex { p, pdf } = prev {
-                prev = Prev::Vertex { p, pdf: pdf * bs.pdf };
+                prev = Prev::Vertex {
+                    p,
+                    pdf: pdf * bs.pdf,
+                };
             }
         } else {
             crossings = 0;
             depth += 1;
-            prev = if bs.delta { Prev::Delta } else { Prev::Vertex { p: hit.p, pdf: bs.pdf } };
+            prev = if bs.delta {
+                Prev::Delta
+            } else {
+                Prev::Vertex {
+                    p: hit.p,
+                    pdf: bs.pdf,
+                }
+            };
         }
         if depth >= s.rr_depth {
             let q = beta.max_element().min(0.95);
@@ -156,18 +180,40 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, mut skip: u32, mu
 /// One camera sample: the beauty estimate and, when `want_x`, its first-hit buffers, from
 /// the same paths. The beauty is composed from the light buffers, so the identity
 /// `beauty = Le + (1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q` holds per sample.
-pub fn camera_sample(world: &World, s: &PathSettings, ray: Ray, to_camera: &glam::Mat3, want_x: bool, sampler: &mut Sampler, b_sampler: &mut Sampler) -> SampleRecord {
+pub fn camera_sample(
+    world: &World,
+    s: &PathSettings,
+    ray: Ray,
+    to_camera: &glam::Mat3,
+    want_x: bool,
+    sampler: &mut Sampler,
+    b_sampler: &mut Sampler,
+) -> SampleRecord {
     let Some(hit) = world.intersect_surface(&ray, u32::MAX) else {
         let le = world.lights.escaped_radiance(ray.dir);
-        return SampleRecord { beauty: le, hit: false, miss_le: le, x: XSample::default() };
+        return SampleRecord {
+            beauty: le,
+            hit: false,
+            miss_le: le,
+            x: XSample::default(),
+        };
     };
     let wo = -ray.dir;
     let mut sh = Shading::new(world, &hit, wo);
     let p = &sh.point.params;
     if s.camera_skips_transparent && p.transparency > 0.0 {
-        let behind = Ray::new(offset_origin(hit.p, hit.ng, ray.dir), ray.dir, f32::INFINITY);
+        let behind = Ray::new(
+            offset_origin(hit.p, hit.ng, ray.dir),
+            ray.dir,
+            f32::INFINITY,
+        );
         let beauty = radiance(world, s, behind, hit.prim, 1, Prev::Camera, b_sampler);
-        return SampleRecord { beauty, hit: false, miss_le: beauty, x: XSample::default() };
+        return SampleRecord {
+            beauty,
+            hit: false,
+            miss_le: beauty,
+            x: XSample::default(),
+        };
     }
     let mut x = XSample {
         n_cam: *to_camera * sh.frame.n,
@@ -212,7 +258,13 @@ pub fn camera_sample(world: &World, s: &PathSettings, ray: Ray, to_camera: &glam
             let (depth, prev) = match (cross, bs.delta) {
                 (true, _) => (1, Prev::Camera),
                 (false, true) => (2, Prev::Delta),
-                (false, false) => (2, Prev::Vertex { p: hit.p, pdf: bs.pdf }),
+                (false, false) => (
+                    2,
+                    Prev::Vertex {
+                        p: hit.p,
+                        pdf: bs.pdf,
+                    },
+                ),
             };
             let next = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
             let li = radiance(world, s, next, hit.prim, depth, prev, sampler);
@@ -220,17 +272,35 @@ pub fn camera_sample(world: &World, s: &PathSettings, ray: Ray, to_camera: &glam
         }
         (x.e, x.s1, x.s2, x.q) = (e, s1, s2, q);
         if want_x && p.transparency > 0.0 {
-            let behind = Ray::new(offset_origin(hit.p, hit.ng, ray.dir), ray.dir, f32::INFINITY);
+            let behind = Ray::new(
+                offset_origin(hit.p, hit.ng, ray.dir),
+                ray.dir,
+                f32::INFINITY,
+            );
             x.b = radiance(world, s, behind, hit.prim, 1, Prev::Camera, b_sampler);
         }
     }
     let beauty = x.le + compose(&sh, &x);
-    SampleRecord { beauty, hit: true, miss_le: Vec3::ZERO, x }
+    SampleRecord {
+        beauty,
+        hit: true,
+        miss_le: Vec3::ZERO,
+        x,
+    }
 }
 
 /// `(1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q`, through the BSDF's one weighting
 /// function (it is linear in the kernels, so it applies channel by channel).
 pub fn compose(sh: &Shading, x: &XSample) -> Vec3 {
-    let ch = |i: usize| Kernels { diffuse: x.e[i], s1: x.s1[i], s2: x.s2[i], q: x.q[i] };
-    Vec3::new(sh.bsdf.combine(&ch(0)).x, sh.bsdf.combine(&ch(1)).y, sh.bsdf.combine(&ch(2)).z)
+    let ch = |i: usize| Kernels {
+        diffuse: x.e[i],
+        s1: x.s1[i],
+        s2: x.s2[i],
+        q: x.q[i],
+    };
+    Vec3::new(
+        sh.bsdf.combine(&ch(0)).x,
+        sh.bsdf.combine(&ch(1)).y,
+        sh.bsdf.combine(&ch(2)).z,
+    )
 }

@@ -22,11 +22,23 @@ pub struct Transmittance {
 /// Transmittance from `origin` (already offset) along unit `dir` for a distance `dist`
 /// (infinite for distant lights), ignoring primitives `skip_from` and `skip_to`.
 /// `None` when something opaque is in the way.
-pub fn transmittance(world: &World, origin: Vec3, dir: Vec3, dist: f32, skip_from: u32, skip_to: u32) -> Option<Transmittance> {
+pub fn transmittance(
+    world: &World,
+    origin: Vec3,
+    dir: Vec3,
+    dist: f32,
+    skip_from: u32,
+    skip_to: u32,
+) -> Option<Transmittance> {
     if !world.any_transmit {
         let ray = Ray::new(origin, dir, dist);
-        let blocked = world.accel.occluded(&ray, |prim, b1, b2| prim != skip_from && prim != skip_to && world.accepts(&ray, prim, b1, b2));
-        return (!blocked).then_some(Transmittance { value: Vec3::ONE, lobe_prob: 1.0 });
+        let blocked = world.accel.occluded(&ray, |prim, b1, b2| {
+            prim != skip_from && prim != skip_to && world.accepts(&ray, prim, b1, b2)
+        });
+        return (!blocked).then_some(Transmittance {
+            value: Vec3::ONE,
+            lobe_prob: 1.0,
+        });
     }
     let mut value = Vec3::ONE;
     let mut lobe_prob = 1.0;
@@ -36,7 +48,9 @@ pub fn transmittance(world: &World, origin: Vec3, dir: Vec3, dist: f32, skip_fro
     let mut skip = skip_from;
     for _ in 0..=MAX_PANE_CROSSINGS {
         let ray = Ray::new(o, dir, remaining);
-        let Some(h) = world.accel.intersect(&ray, |prim, b1, b2| prim != skip && prim != skip_to && world.accepts(&ray, prim, b1, b2)) else {
+        let Some(h) = world.accel.intersect(&ray, |prim, b1, b2| {
+            prim != skip && prim != skip_to && world.accepts(&ray, prim, b1, b2)
+        }) else {
             return Some(Transmittance { value, lobe_prob });
         };
         if !world.may_transmit[world.prim_material[h.prim as usize] as usize] {
@@ -65,4 +79,3 @@ pub fn transmittance(world: &World, origin: Vec3, dir: Vec3, dist: f32, skip_fro
     }
     None
 }
-

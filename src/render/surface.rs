@@ -49,21 +49,35 @@ impl SurfaceHit {
         let ns = if mesh.normals.is_empty() {
             ng
         } else {
-            let n = mesh.normals[idx[0] as usize] * b0 + mesh.normals[idx[1] as usize] * b1 + mesh.normals[idx[2] as usize] * b2;
+            let n = mesh.normals[idx[0] as usize] * b0
+                + mesh.normals[idx[1] as usize] * b1
+                + mesh.normals[idx[2] as usize] * b2;
             n.try_normalize().unwrap_or(ng)
         };
         let tangent = if mesh.tangents.is_empty() {
             None
         } else {
-            Some(mesh.tangents[idx[0] as usize] * b0 + mesh.tangents[idx[1] as usize] * b1 + mesh.tangents[idx[2] as usize] * b2)
+            Some(
+                mesh.tangents[idx[0] as usize] * b0
+                    + mesh.tangents[idx[1] as usize] * b1
+                    + mesh.tangents[idx[2] as usize] * b2,
+            )
         };
         let dpdu = if mesh.uvs.is_empty() {
             e1
         } else {
-            let (u0, u1, u2) = (mesh.uvs[idx[0] as usize], mesh.uvs[idx[1] as usize], mesh.uvs[idx[2] as usize]);
+            let (u0, u1, u2) = (
+                mesh.uvs[idx[0] as usize],
+                mesh.uvs[idx[1] as usize],
+                mesh.uvs[idx[2] as usize],
+            );
             let (d1, d2) = (u1 - u0, u2 - u0);
             let det = d1.x * d2.y - d1.y * d2.x;
-            if det.abs() > 1e-12 { (e1 * d2.y - e2 * d1.y) / det } else { e1 }
+            if det.abs() > 1e-12 {
+                (e1 * d2.y - e2 * d1.y) / det
+            } else {
+                e1
+            }
         };
         SurfaceHit {
             p,
@@ -93,7 +107,11 @@ pub fn offset_origin(p: Vec3, ng: Vec3, dir: Vec3) -> Vec3 {
     let shift = |p: f32, n: f32| {
         let of = (INT_SCALE * n) as i32;
         let pi = f32::from_bits((p.to_bits() as i32 + if p < 0.0 { -of } else { of }) as u32);
-        if p.abs() < ORIGIN { p + FLOAT_SCALE * n } else { pi }
+        if p.abs() < ORIGIN {
+            p + FLOAT_SCALE * n
+        } else {
+            pi
+        }
     };
     Vec3::new(shift(p.x, n.x), shift(p.y, n.y), shift(p.z, n.z))
 }
@@ -119,10 +137,18 @@ impl Shading {
     pub fn new(world: &World, hit: &SurfaceHit, wo: Vec3) -> Self {
         let mat = &world.scene.materials[hit.material as usize];
         let point = mat.eval(&world.scene.textures, &hit.uv);
-        let ng = if wo.dot(hit.ng) >= 0.0 { hit.ng } else { -hit.ng };
+        let ng = if wo.dot(hit.ng) >= 0.0 {
+            hit.ng
+        } else {
+            -hit.ng
+        };
         let absorbing = !hit.front && !mat.double_sided;
         // Shading normal: normal-mapped, flipped to the viewer's geometric side.
-        let mut ns = if hit.ns.dot(ng) < 0.0 { -hit.ns } else { hit.ns };
+        let mut ns = if hit.ns.dot(ng) < 0.0 {
+            -hit.ns
+        } else {
+            hit.ns
+        };
         if let Some(nt) = point.normal_ts {
             let (t, w) = match hit.tangent {
                 Some(t4) => (t4.truncate(), if t4.w < 0.0 { -1.0 } else { 1.0 }),
@@ -130,8 +156,14 @@ impl Shading {
             };
             // The tangent frame follows the unflipped vertex normal; flip the result after.
             let base = Frame::from_normal_tangent(hit.ns, t);
-            let mapped = (base.s * nt.x + base.t * (nt.y * w) + hit.ns * nt.z).try_normalize().unwrap_or(hit.ns);
-            ns = if mapped.dot(ng) < 0.0 { -mapped } else { mapped };
+            let mapped = (base.s * nt.x + base.t * (nt.y * w) + hit.ns * nt.z)
+                .try_normalize()
+                .unwrap_or(hit.ns);
+            ns = if mapped.dot(ng) < 0.0 {
+                -mapped
+            } else {
+                mapped
+            };
         }
         // A shading normal that puts the viewer below its horizon gives no valid lobes:
         // fall back to the geometric normal there.
@@ -144,7 +176,15 @@ impl Shading {
         };
         let emits = !absorbing && (hit.front || mat.emission_two_sided);
         let le = if emits { point.emission } else { Vec3::ZERO };
-        Shading { hit: *hit, ng, frame, bsdf: Bsdf::new(&point.params), point, le, absorbing }
+        Shading {
+            hit: *hit,
+            ng,
+            frame,
+            bsdf: Bsdf::new(&point.params),
+            point,
+            le,
+            absorbing,
+        }
     }
 
     /// Is the world direction `wi` consistent between geometric and shading sides?

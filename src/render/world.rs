@@ -43,14 +43,28 @@ impl<'s> World<'s> {
         for (mi, mesh) in scene.meshes.iter().enumerate() {
             for (ti, idx) in mesh.indices.iter().enumerate() {
                 let [a, b, c] = idx.map(|i| mesh.positions[i as usize]);
-                prims.push(PrimRef { mesh: mi as u32, tri: ti as u32 });
+                prims.push(PrimRef {
+                    mesh: mi as u32,
+                    tri: ti as u32,
+                });
                 triangles.push(Triangle::new(a, b, c));
             }
         }
         let accel = Accel::build(backend, &triangles);
-        let alpha_test: Vec<bool> = scene.materials.iter().map(|m| m.alpha_mode != AlphaMode::Opaque).collect();
-        let may_transmit: Vec<bool> = scene.materials.iter().map(|m| m.transmission > 0.0).collect();
-        let prim_material = prims.iter().map(|p| scene.meshes[p.mesh as usize].material).collect();
+        let alpha_test: Vec<bool> = scene
+            .materials
+            .iter()
+            .map(|m| m.alpha_mode != AlphaMode::Opaque)
+            .collect();
+        let may_transmit: Vec<bool> = scene
+            .materials
+            .iter()
+            .map(|m| m.transmission > 0.0)
+            .collect();
+        let prim_material = prims
+            .iter()
+            .map(|p| scene.meshes[p.mesh as usize].material)
+            .collect();
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for t in &triangles {
             for v in [t.v0, t.v1, t.v2] {
@@ -58,8 +72,11 @@ impl<'s> World<'s> {
                 hi = hi.max(v);
             }
         }
-        let (center, radius) =
-            if triangles.is_empty() { (Vec3::ZERO, 1.0) } else { ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3)) };
+        let (center, radius) = if triangles.is_empty() {
+            (Vec3::ZERO, 1.0)
+        } else {
+            ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3))
+        };
         let lights = LightSet::new(scene, &prims, &triangles, center, radius);
         World {
             scene,
@@ -112,9 +129,16 @@ impl<'s> World<'s> {
             AlphaMode::Opaque => true,
             AlphaMode::Mask(cutoff) => alpha >= cutoff,
             AlphaMode::Blend => {
-                let h = [ray.origin.x, ray.origin.y, ray.origin.z, ray.dir.x, ray.dir.y, ray.dir.z]
-                    .iter()
-                    .fold(prim, |h, v| hash_combine(h, v.to_bits()));
+                let h = [
+                    ray.origin.x,
+                    ray.origin.y,
+                    ray.origin.z,
+                    ray.dir.x,
+                    ray.dir.y,
+                    ray.dir.z,
+                ]
+                .iter()
+                .fold(prim, |h, v| hash_combine(h, v.to_bits()));
                 u32_to_unit(h) < alpha
             }
         }
@@ -123,13 +147,16 @@ impl<'s> World<'s> {
     /// Closest accepted hit, ignoring primitive `skip` (the one the ray leaves).
     #[inline]
     pub fn intersect(&self, ray: &Ray, skip: u32) -> Option<Hit> {
-        self.accel.intersect(ray, |prim, b1, b2| prim != skip && self.accepts(ray, prim, b1, b2))
+        self.accel.intersect(ray, |prim, b1, b2| {
+            prim != skip && self.accepts(ray, prim, b1, b2)
+        })
     }
 
     /// Closest hit with its surface data.
     #[inline]
     pub fn intersect_surface(&self, ray: &Ray, skip: u32) -> Option<SurfaceHit> {
-        self.intersect(ray, skip).map(|h| SurfaceHit::new(self, ray, &h))
+        self.intersect(ray, skip)
+            .map(|h| SurfaceHit::new(self, ray, &h))
     }
 }
 

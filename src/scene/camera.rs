@@ -17,7 +17,15 @@ pub struct Camera {
 
 impl Camera {
     /// Camera at `origin` looking at `target`, with `up` as the approximate up vector.
-    pub fn look_at(name: &str, origin: Vec3, target: Vec3, up: Vec3, yfov: f32, width: u32, height: u32) -> Self {
+    pub fn look_at(
+        name: &str,
+        origin: Vec3,
+        target: Vec3,
+        up: Vec3,
+        yfov: f32,
+        width: u32,
+        height: u32,
+    ) -> Self {
         let back = (origin - target).normalize();
         let right = up.cross(back).normalize();
         let true_up = back.cross(right);
@@ -27,7 +35,13 @@ impl Camera {
             back.extend(0.0),
             origin.extend(1.0),
         );
-        Camera { name: name.to_string(), world_from_camera, yfov, width, height }
+        Camera {
+            name: name.to_string(),
+            world_from_camera,
+            yfov,
+            width,
+            height,
+        }
     }
 
     pub fn origin(&self) -> Vec3 {

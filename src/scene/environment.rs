@@ -11,7 +11,11 @@ use std::f32::consts::PI;
 pub enum EnvironmentKind {
     Constant(Vec3),
     /// Row-major RGB texels, row 0 at the top (+Y).
-    Map { width: u32, height: u32, texels: Vec<Vec3> },
+    Map {
+        width: u32,
+        height: u32,
+        texels: Vec<Vec3>,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -23,7 +27,11 @@ pub struct Environment {
 
 impl Environment {
     pub fn constant(radiance: Vec3) -> Self {
-        Environment { kind: EnvironmentKind::Constant(radiance), rotation_y: 0.0, scale: 1.0 }
+        Environment {
+            kind: EnvironmentKind::Constant(radiance),
+            rotation_y: 0.0,
+            scale: 1.0,
+        }
     }
 
     /// Map a world direction to (u, v) in [0,1)^2 of the equirectangular image.
@@ -53,7 +61,11 @@ impl Environment {
     pub fn radiance(&self, d: Vec3) -> Vec3 {
         match &self.kind {
             EnvironmentKind::Constant(c) => *c * self.scale,
-            EnvironmentKind::Map { width, height, texels } => {
+            EnvironmentKind::Map {
+                width,
+                height,
+                texels,
+            } => {
                 let (u, v) = self.direction_to_uv(d);
                 let x = ((u * *width as f32) as u32).min(width - 1);
                 let y = ((v * *height as f32) as u32).min(height - 1);
@@ -72,7 +84,12 @@ mod tests {
         let mut env = Environment::constant(Vec3::ONE);
         for rot in [0.0, 0.7, -2.0] {
             env.rotation_y = rot;
-            for d in [Vec3::X, -Vec3::Z, Vec3::new(0.3, 0.5, -0.8).normalize(), Vec3::new(-0.6, -0.2, 0.3).normalize()] {
+            for d in [
+                Vec3::X,
+                -Vec3::Z,
+                Vec3::new(0.3, 0.5, -0.8).normalize(),
+                Vec3::new(-0.6, -0.2, 0.3).normalize(),
+            ] {
                 let (u, v) = env.direction_to_uv(d);
                 assert!((env.uv_to_direction(u, v) - d).length() < 1e-4, "{d} {rot}");
             }

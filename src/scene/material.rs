@@ -18,7 +18,13 @@ pub struct TexRef {
 
 impl TexRef {
     pub fn new(texture: u32) -> Self {
-        TexRef { texture, texcoord: 0, offset: Vec2::ZERO, rotation: 0.0, scale: Vec2::ONE }
+        TexRef {
+            texture,
+            texcoord: 0,
+            offset: Vec2::ZERO,
+            rotation: 0.0,
+            scale: Vec2::ONE,
+        }
     }
 
     #[inline]

@@ -139,14 +139,22 @@ mod tests {
                 }
             }) as usize
         };
-        for mode in [WrapMode::Repeat, WrapMode::MirroredRepeat, WrapMode::ClampToEdge] {
+        for mode in [
+            WrapMode::Repeat,
+            WrapMode::MirroredRepeat,
+            WrapMode::ClampToEdge,
+        ] {
             for n in [1u32, 2, 3, 7] {
                 for k in -40..40 {
                     let c = k as f32 * 0.37;
                     let (i0, i1, f) = axis(c, n, mode);
                     let fl = c.floor() as i64;
                     assert_eq!(i0, reference(fl, n as i64, mode), "{mode:?} n {n} c {c}");
-                    assert_eq!(i1, reference(fl + 1, n as i64, mode), "{mode:?} n {n} c {c}");
+                    assert_eq!(
+                        i1,
+                        reference(fl + 1, n as i64, mode),
+                        "{mode:?} n {n} c {c}"
+                    );
                     assert!((f - (c - c.floor())).abs() < 1e-5);
                 }
             }

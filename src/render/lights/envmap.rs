@@ -19,9 +19,17 @@ impl EnvSampler {
         match &env.kind {
             EnvironmentKind::Constant(c) => {
                 let l = luminance(*c * env.scale);
-                (l > 0.0).then(|| EnvSampler { env: env.clone(), dist: None, mean_luminance: l })
+                (l > 0.0).then(|| EnvSampler {
+                    env: env.clone(),
+                    dist: None,
+                    mean_luminance: l,
+                })
             }
-            EnvironmentKind::Map { width, height, texels } => {
+            EnvironmentKind::Map {
+                width,
+                height,
+                texels,
+            } => {
                 let (w, h) = (*width as usize, *height as usize);
                 let mut weights = Vec::with_capacity(w * h);
                 let mut sum = 0.0f64;
@@ -34,8 +42,14 @@ impl EnvSampler {
                     }
                 }
                 // Mean radiance over the sphere: sum l sin dtheta dphi / (4 pi).
-                let mean = (sum * (PI as f64 / h as f64) * (2.0 * PI as f64 / w as f64) / (4.0 * PI as f64)) as f32 * env.scale;
-                (mean > 0.0).then(|| EnvSampler { env: env.clone(), dist: Some(Distribution2D::new(&weights, w, h)), mean_luminance: mean })
+                let mean = (sum * (PI as f64 / h as f64) * (2.0 * PI as f64 / w as f64)
+                    / (4.0 * PI as f64)) as f32
+                    * env.scale;
+                (mean > 0.0).then(|| EnvSampler {
+                    env: env.clone(),
+                    dist: Some(Distribution2D::new(&weights, w, h)),
+                    mean_luminance: mean,
+                })
             }
         }
     }
@@ -51,14 +65,20 @@ impl EnvSampler {
     /// Direction and solid-angle density.
     pub fn sample(&self, u: Vec2) -> Option<(Vec3, f32)> {
         match &self.dist {
-            None => Some((warp::square_to_uniform_sphere(u), warp::uniform_sphere_pdf())),
+            None => Some((
+                warp::square_to_uniform_sphere(u),
+                warp::uniform_sphere_pdf(),
+            )),
             Some(d) => {
                 let (uv, pdf_uv) = d.sample(u);
                 let sin_t = (PI * uv.y).sin();
                 if !(sin_t > 0.0) || !(pdf_uv > 0.0) {
                     return None;
                 }
-                Some((self.env.uv_to_direction(uv.x, uv.y), pdf_uv / (2.0 * PI * PI * sin_t)))
+                Some((
+                    self.env.uv_to_direction(uv.x, uv.y),
+                    pdf_uv / (2.0 * PI * PI * sin_t),
+                ))
             }
         }
     }
@@ -69,7 +89,11 @@ impl EnvSampler {
             Some(d) => {
                 let (u, v) = self.env.direction_to_uv(dir);
                 let sin_t = (PI * v).sin();
-                if sin_t <= 0.0 { 0.0 } else { d.pdf(Vec2::new(u, v)) / (2.0 * PI * PI * sin_t) }
+                if sin_t <= 0.0 {
+                    0.0
+                } else {
+                    d.pdf(Vec2::new(u, v)) / (2.0 * PI * PI * sin_t)
+                }
             }
         }
     }

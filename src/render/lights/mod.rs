@@ -10,7 +10,7 @@ mod envmap;
 
 use crate::accel::Triangle;
 use crate::math::distribution::Distribution1D;
-use crate::math::{luminance, warp, Frame};
+use crate::math::{Frame, luminance, warp};
 use crate::render::world::PrimRef;
 use crate::scene::{Light, Scene};
 use envmap::EnvSampler;
@@ -20,11 +20,34 @@ use std::f32::consts::PI;
 #[derive(Clone, Debug)]
 enum LightKind {
     /// An emissive triangle: its primitive, first vertex, edges, unit normal and area.
-    Triangle { prim: u32, v0: Vec3, e1: Vec3, e2: Vec3, n: Vec3, area: f32 },
-    Point { position: Vec3, intensity: Vec3 },
-    Spot { position: Vec3, direction: Vec3, intensity: Vec3, cos_inner: f32, cos_outer: f32 },
-    Directional { direction: Vec3, irradiance: Vec3 },
-    Sun { direction: Vec3, cos_max: f32, radiance: Vec3 },
+    Triangle {
+        prim: u32,
+        v0: Vec3,
+        e1: Vec3,
+        e2: Vec3,
+        n: Vec3,
+        area: f32,
+    },
+    Point {
+        position: Vec3,
+        intensity: Vec3,
+    },
+    Spot {
+        position: Vec3,
+        direction: Vec3,
+        intensity: Vec3,
+        cos_inner: f32,
+        cos_outer: f32,
+    },
+    Directional {
+        direction: Vec3,
+        irradiance: Vec3,
+    },
+    Sun {
+        direction: Vec3,
+        cos_max: f32,
+        radiance: Vec3,
+    },
     Environment,
 }
 
@@ -65,7 +88,13 @@ pub struct LightSet {
 }
 
 impl LightSet {
-    pub fn new(scene: &Scene, prims: &[PrimRef], tris: &[Triangle], _center: Vec3, radius: f32) -> Self {
+    pub fn new(
+        scene: &Scene,
+        prims: &[PrimRef],
+        tris: &[Triangle],
+        _center: Vec3,
+        radius: f32,
+    ) -> Self {
         let mut kinds = Vec::new();
         let mut power = Vec::new();
         let mut prim_light = vec![u32::MAX; prims.len()];
@@ -83,27 +112,76 @@ impl LightSet {
             let sides = if mat.emission_two_sided { 2.0 } else { 1.0 };
             prim_light[i] = kinds.len() as u32;
             let (e1, e2) = (t.v1 - t.v0, t.v2 - t.v0);
-            kinds.push(LightKind::Triangle { prim: i as u32, v0: t.v0, e1, e2, n: e1.cross(e2).normalize(), area });
+            kinds.push(LightKind::Triangle {
+                prim: i as u32,
+                v0: t.v0,
+                e1,
+                e2,
+                n: e1.cross(e2).normalize(),
+                area,
+            });
             power.push(luminance(mat.emission) * area * PI * sides);
         }
         let mut sun_indices = Vec::new();
         for l in &scene.lights {
             let (kind, p) = match *l {
-                Light::Point { position, intensity } => (LightKind::Point { position, intensity }, 4.0 * PI * luminance(intensity)),
-                Light::Spot { position, direction, intensity, inner_cone, outer_cone } => {
+                Light::Point {
+                    position,
+                    intensity,
+                } => (
+                    LightKind::Point {
+                        position,
+                        intensity,
+                    },
+                    4.0 * PI * luminance(intensity),
+                ),
+                Light::Spot {
+                    position,
+                    direction,
+                    intensity,
+                    inner_cone,
+                    outer_cone,
+                } => {
                     let cos_outer = outer_cone.cos();
                     let cos_inner = inner_cone.cos().max(cos_outer + 1e-6);
                     let p = 2.0 * PI * (1.0 - 0.5 * (cos_inner + cos_outer)) * luminance(intensity);
-                    (LightKind::Spot { position, direction: direction.normalize(), intensity, cos_inner, cos_outer }, p)
+                    (
+                        LightKind::Spot {
+                            position,
+                            direction: direction.normalize(),
+                            intensity,
+                            cos_inner,
+                            cos_outer,
+                        },
+                        p,
+                    )
                 }
-                Light::Directional { direction, irradiance } => {
-                    (LightKind::Directional { direction: direction.normalize(), irradiance }, disk * luminance(irradiance))
-                }
-                Light::Sun { direction, half_angle, radiance } => {
+                Light::Directional {
+                    direction,
+                    irradiance,
+                } => (
+                    LightKind::Directional {
+                        direction: direction.normalize(),
+                        irradiance,
+                    },
+                    disk * luminance(irradiance),
+                ),
+                Light::Sun {
+                    direction,
+                    half_angle,
+                    radiance,
+                } => {
                     let cos_max = half_angle.cos();
                     sun_indices.push(kinds.len() as u32);
                     let solid = 2.0 * PI * (1.0 - cos_max);
-                    (LightKind::Sun { direction: direction.normalize(), cos_max, radiance }, disk * solid * luminance(radiance))
+                    (
+                        LightKind::Sun {
+                            direction: direction.normalize(),
+                            cos_max,
+                            radiance,
+                        },
+                        disk * solid * luminance(radiance),
+                    )
                 }
             };
             kinds.push(kind);
@@ -115,8 +193,19 @@ impl LightSet {
             power.push(disk * 4.0 * PI * e.mean_luminance());
             (kinds.len() - 1) as u32
         });
-        let select = if kinds.is_empty() { None } else { Some(Distribution1D::new(&power)) };
-        LightSet { kinds, select, prim_light, env, env_index, sun_indices }
+        let select = if kinds.is_empty() {
+            None
+        } else {
+            Some(Distribution1D::new(&power))
+        };
+        LightSet {
+            kinds,
+            select,
+            prim_light,
+            env,
+            env_index,
+            sun_indices,
+        }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -131,7 +220,12 @@ impl LightSet {
     pub fn escaped_radiance(&self, dir: Vec3) -> Vec3 {
         let mut l = self.env.as_ref().map_or(Vec3::ZERO, |e| e.radiance(dir));
         for &i in &self.sun_indices {
-            if let LightKind::Sun { direction, cos_max, radiance } = self.kinds[i as usize] {
+            if let LightKind::Sun {
+                direction,
+                cos_max,
+                radiance,
+            } = self.kinds[i as usize]
+            {
                 if dir.dot(direction) >= cos_max {
                     l += radiance;
                 }
@@ -143,14 +237,21 @@ impl LightSet {
     /// Radiance along an escaping ray with each distant light's MIS weight against a BSDF
     /// density `bsdf_pdf` (power heuristic).
     pub fn escaped_radiance_mis(&self, dir: Vec3, bsdf_pdf: f32) -> Vec3 {
-        let Some(sel) = &self.select else { return Vec3::ZERO };
+        let Some(sel) = &self.select else {
+            return Vec3::ZERO;
+        };
         let mut l = Vec3::ZERO;
         if let (Some(e), Some(i)) = (&self.env, self.env_index) {
             let pl = sel.pmf[i as usize] * e.pdf(dir);
             l += e.radiance(dir) * power_heuristic(bsdf_pdf, pl);
         }
         for &i in &self.sun_indices {
-            if let LightKind::Sun { direction, cos_max, radiance } = self.kinds[i as usize] {
+            if let LightKind::Sun {
+                direction,
+                cos_max,
+                radiance,
+            } = self.kinds[i as usize]
+            {
                 if dir.dot(direction) >= cos_max {
                     let pl = sel.pmf[i as usize] * warp::uniform_cone_pdf(cos_max);
                     l += radiance * power_heuristic(bsdf_pdf, pl);
@@ -163,11 +264,15 @@ impl LightSet {
     /// Density (solid angle at `from`, selection included) with which light sampling would
     /// have produced the point `p` on emissive primitive `prim` with unit normal `n`.
     pub fn pdf_triangle(&self, prim: u32, from: Vec3, p: Vec3) -> f32 {
-        let (Some(sel), Some(&li)) = (&self.select, self.prim_light.get(prim as usize)) else { return 0.0 };
+        let (Some(sel), Some(&li)) = (&self.select, self.prim_light.get(prim as usize)) else {
+            return 0.0;
+        };
         if li == u32::MAX {
             return 0.0;
         }
-        let LightKind::Triangle { n, area, .. } = self.kinds[li as usize] else { return 0.0 };
+        let LightKind::Triangle { n, area, .. } = self.kinds[li as usize] else {
+            return 0.0;
+        };
         let d = p - from;
         let d2 = d.length_squared();
         let cos = (n.dot(d) / d2.sqrt()).abs();
@@ -183,7 +288,14 @@ impl LightSet {
         let sel = self.select.as_ref()?;
         let (i, prob, _) = sel.sample(u_sel);
         match &self.kinds[i] {
-            &LightKind::Triangle { prim, v0, e1, e2, n, area } => {
+            &LightKind::Triangle {
+                prim,
+                v0,
+                e1,
+                e2,
+                n,
+                area,
+            } => {
                 let b = warp::square_to_uniform_triangle(u);
                 let q = v0 + e1 * b.x + e2 * b.y;
                 let d = q - p;
@@ -203,13 +315,29 @@ impl LightSet {
                     delta: false,
                 })
             }
-            LightKind::Point { position, intensity } => {
+            LightKind::Point {
+                position,
+                intensity,
+            } => {
                 let d = *position - p;
                 let d2 = d.length_squared();
                 let dist = d2.sqrt();
-                Some(LightSample { wi: d / dist, dist, point: None, value: *intensity / d2, pdf: prob, delta: true })
+                Some(LightSample {
+                    wi: d / dist,
+                    dist,
+                    point: None,
+                    value: *intensity / d2,
+                    pdf: prob,
+                    delta: true,
+                })
             }
-            LightKind::Spot { position, direction, intensity, cos_inner, cos_outer } => {
+            LightKind::Spot {
+                position,
+                direction,
+                intensity,
+                cos_inner,
+                cos_outer,
+            } => {
                 let d = *position - p;
                 let d2 = d.length_squared();
                 let dist = d2.sqrt();
@@ -219,12 +347,31 @@ impl LightSet {
                 if falloff <= 0.0 {
                     return None;
                 }
-                Some(LightSample { wi, dist, point: None, value: *intensity * falloff / d2, pdf: prob, delta: true })
+                Some(LightSample {
+                    wi,
+                    dist,
+                    point: None,
+                    value: *intensity * falloff / d2,
+                    pdf: prob,
+                    delta: true,
+                })
             }
-            LightKind::Directional { direction, irradiance } => {
-                Some(LightSample { wi: -*direction, dist: f32::INFINITY, point: None, value: *irradiance, pdf: prob, delta: true })
-            }
-            LightKind::Sun { direction, cos_max, radiance } => {
+            LightKind::Directional {
+                direction,
+                irradiance,
+            } => Some(LightSample {
+                wi: -*direction,
+                dist: f32::INFINITY,
+                point: None,
+                value: *irradiance,
+                pdf: prob,
+                delta: true,
+            }),
+            LightKind::Sun {
+                direction,
+                cos_max,
+                radiance,
+            } => {
                 let local = warp::square_to_uniform_cone(u, *cos_max);
                 let wi = Frame::from_normal(*direction).to_world(local).normalize();
                 Some(LightSample {
@@ -239,7 +386,14 @@ impl LightSet {
             LightKind::Environment => {
                 let env = self.env.as_ref()?;
                 let (wi, pdf) = env.sample(u)?;
-                Some(LightSample { wi, dist: f32::INFINITY, point: None, value: env.radiance(wi), pdf: prob * pdf, delta: false })
+                Some(LightSample {
+                    wi,
+                    dist: f32::INFINITY,
+                    point: None,
+                    value: env.radiance(wi),
+                    pdf: prob * pdf,
+                    delta: false,
+                })
             }
         }
     }
@@ -257,5 +411,11 @@ fn smooth_falloff(cos: f32, cos_outer: f32, cos_inner: f32) -> f32 {
 #[inline]
 pub fn power_heuristic(a: f32, b: f32) -> f32 {
     let (a2, b2) = (a * a, b * b);
-    if a2 + b2 > 0.0 && a2.is_finite() { a2 / (a2 + b2) } else if a2.is_infinite() { 1.0 } else { 0.0 }
+    if a2 + b2 > 0.0 && a2.is_finite() {
+        a2 / (a2 + b2)
+    } else if a2.is_infinite() {
+        1.0
+    } else {
+        0.0
+    }
 }
