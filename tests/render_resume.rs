@@ -39,25 +39,17 @@ fn read(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-#[test]
-fn interrupted_render_resumes_to_the_same_image() {
-    let tmp = std::env::temp_dir().join(format!("epbr_resume_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    let (full, part) = (tmp.join("full"), tmp.join("part"));
-    let spp = 400;
-    let ok = epbr().args(render_args(&full, spp)).status().unwrap();
-    assert!(ok.success());
-
-    // Start the same render, interrupt it once a checkpoint exists.
+/// Start a render of `spp` into `out`, and interrupt it (SIGINT) once a checkpoint exists.
+fn render_and_interrupt(out: &Path, spp: u32) -> std::process::ExitStatus {
     let mut child = epbr()
-        .args(render_args(&part, spp))
+        .args(render_args(out, spp))
         .arg("--checkpoint-seconds")
         .arg("0.1")
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     let start = Instant::now();
-    while !part.join("checkpoint.bin").exists() {
+    while !out.join("checkpoint.bin").exists() {
         assert!(
             start.elapsed() < Duration::from_secs(60),
             "no checkpoint appeared"
@@ -71,7 +63,19 @@ fn interrupted_render_resumes_to_the_same_image() {
         .args(["-INT", &child.id().to_string()])
         .status()
         .unwrap();
-    let status = child.wait().unwrap();
+    child.wait().unwrap()
+}
+
+#[test]
+fn interrupted_render_resumes_to_the_same_image() {
+    let tmp = std::env::temp_dir().join(format!("epbr_resume_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let (full, part) = (tmp.join("full"), tmp.join("part"));
+    let spp = 400;
+    let ok = epbr().args(render_args(&full, spp)).status().unwrap();
+    assert!(ok.success());
+
+    let status = render_and_interrupt(&part, spp);
     assert_eq!(status.code(), Some(130), "interrupted render exits 130");
     assert!(part.join("checkpoint.bin").exists());
     let meta: serde_json::Value = serde_json::from_slice(&read(&part.join("meta.json"))).unwrap();
@@ -105,23 +109,7 @@ fn interrupted_render_resumes_to_the_same_image() {
 fn resume_refuses_a_checkpoint_of_other_settings() {
     let tmp = std::env::temp_dir().join(format!("epbr_resume_other_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
-    let mut child = epbr()
-        .args(render_args(&tmp, 4000))
-        .arg("--checkpoint-seconds")
-        .arg("0.1")
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while !tmp.join("checkpoint.bin").exists() {
-        assert!(start.elapsed() < Duration::from_secs(60));
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    child.wait().unwrap();
+    assert_eq!(render_and_interrupt(&tmp, 4000).code(), Some(130));
     let out = epbr()
         .args(render_args(&tmp, 4000))
         .args(["--seed", "7", "--resume"])

@@ -3,10 +3,8 @@
 //! it can find the light at all: it cannot find point, spot or directional lights).
 
 use crate::accel::Ray;
-use crate::bsdf::Lobe;
 use crate::math::sampler::Sampler;
-use crate::render::path::PathSettings;
-use crate::render::shadow::MAX_PANE_CROSSINGS;
+use crate::render::path::{PathSettings, Walk};
 use crate::render::surface::Shading;
 use crate::render::world::World;
 use glam::Vec3;
@@ -14,11 +12,10 @@ use glam::Vec3;
 /// Radiance along a camera ray.
 pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, sampler: &mut Sampler) -> Vec3 {
     let mut l = Vec3::ZERO;
-    let mut beta = Vec3::ONE;
-    let mut depth = 1;
-    let mut crossings = 0;
+    let mut walk = Walk::new(1);
     let mut skip = u32::MAX;
     loop {
+        let beta = walk.beta;
         let Some(hit) = world.intersect_surface(&ray, skip) else {
             l += beta * world.lights.escaped_radiance(ray.dir);
             break;
@@ -26,7 +23,7 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, sampler: &mut Sam
         let wo = -ray.dir;
         let sh = Shading::new(world, &hit, wo);
         l += beta * sh.le;
-        if sh.absorbing || depth >= s.max_depth {
+        if sh.absorbing || walk.depth >= s.max_depth {
             break;
         }
         let u_lobe = sampler.next_1d();
@@ -35,24 +32,7 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, sampler: &mut Sam
         let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
             break;
         };
-        beta *= bs.weight;
-        if bs.delta && bs.lobe == Lobe::Transmission {
-            crossings += 1;
-            if crossings > MAX_PANE_CROSSINGS {
-                break;
-            }
-        } else {
-            crossings = 0;
-            depth += 1;
-        }
-        if depth >= s.rr_depth {
-            let q = beta.max_element().min(0.95);
-            if !(u_rr < q) {
-                break;
-            }
-            beta /= q;
-        }
-        if !beta.is_finite() || beta == Vec3::ZERO {
+        if !walk.advance(&bs, u_rr, s.rr_depth) {
             break;
         }
         ray = Ray::new(sh.spawn(wi), wi, f32::INFINITY);

@@ -14,7 +14,7 @@
 //! the camera through panes, a light found has weight 1.
 
 use crate::accel::Ray;
-use crate::bsdf::{Kernels, Lobe};
+use crate::bsdf::{BsdfSample, Kernels, Lobe};
 use crate::math::sampler::Sampler;
 use crate::render::buffers::{SampleRecord, XSample};
 use crate::render::lights::power_heuristic;
@@ -46,6 +46,57 @@ pub enum Prev {
     /// A non-delta vertex at `p`, whose BSDF density for this direction (times the
     /// transmission-lobe probabilities of the panes crossed since) is `pdf`.
     Vertex { p: Vec3, pdf: f32 },
+}
+
+/// A path's throughput and depth bookkeeping, shared by every integrator.
+#[derive(Clone, Copy, Debug)]
+pub struct Walk {
+    pub beta: Vec3,
+    /// Segments so far, including the one being traced (the camera ray is 1).
+    pub depth: u32,
+    /// Consecutive smooth-pane crossings.
+    crossings: u32,
+}
+
+impl Walk {
+    pub fn new(depth: u32) -> Self {
+        Walk {
+            beta: Vec3::ONE,
+            depth,
+            crossings: 0,
+        }
+    }
+
+    /// Account for a sampled bounce: throughput, depth (a delta pane crossing is not a
+    /// bounce), then Russian roulette from `rr_depth` with the uniform number `u_rr`.
+    /// False when the path ends here.
+    #[inline]
+    pub fn advance(&mut self, bs: &BsdfSample, u_rr: f32, rr_depth: u32) -> bool {
+        self.beta *= bs.weight;
+        if crosses_pane(bs) {
+            self.crossings += 1;
+            if self.crossings > MAX_PANE_CROSSINGS {
+                return false;
+            }
+        } else {
+            self.crossings = 0;
+            self.depth += 1;
+        }
+        if self.depth >= rr_depth {
+            let q = self.beta.max_element().min(0.95);
+            if !(u_rr < q) {
+                return false;
+            }
+            self.beta /= q;
+        }
+        self.beta.is_finite() && self.beta != Vec3::ZERO
+    }
+}
+
+/// Is this sample the straight-through transmission of a smooth pane?
+#[inline]
+pub fn crosses_pane(bs: &BsdfSample) -> bool {
+    bs.delta && bs.lobe == Lobe::Transmission
 }
 
 /// Next-event estimation at `sh`: the kernels at the light direction and the factor that
@@ -97,14 +148,14 @@ pub fn radiance(
     s: &PathSettings,
     mut ray: Ray,
     mut skip: u32,
-    mut depth: u32,
+    depth: u32,
     mut prev: Prev,
     sampler: &mut Sampler,
 ) -> Vec3 {
     let mut l = Vec3::ZERO;
-    let mut beta = Vec3::ONE;
-    let mut crossings = 0;
+    let mut walk = Walk::new(depth);
     loop {
+        let beta = walk.beta;
         let Some(hit) = world.intersect_surface(&ray, skip) else {
             l += beta
                 * match prev {
@@ -118,7 +169,7 @@ pub fn radiance(
         if sh.le != Vec3::ZERO {
             l += beta * sh.le * emission_weight(world, &sh, prev);
         }
-        if sh.absorbing || depth >= s.max_depth {
+        if sh.absorbing || walk.depth >= s.max_depth {
             break;
         }
         // Light sampling.
@@ -137,38 +188,20 @@ pub fn radiance(
         let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
             break;
         };
-        beta *= bs.weight;
-        if bs.delta && bs.lobe == Lobe::Transmission {
-            crossings += 1;
-            if crossings > MAX_PANE_CROSSINGS {
-                break;
-            }
-            if let Prev::Vertex { p, pdf } = prev {
-                prev = Prev::Vertex {
-                    p,
-                    pdf: pdf * bs.pdf,
-                };
-            }
-        } else {
-            crossings = 0;
-            depth += 1;
-            prev = if bs.delta {
-                Prev::Delta
-            } else {
-                Prev::Vertex {
-                    p: hit.p,
-                    pdf: bs.pdf,
-                }
-            };
-        }
-        if depth >= s.rr_depth {
-            let q = beta.max_element().min(0.95);
-            if !(u_rr < q) {
-                break;
-            }
-            beta /= q;
-        }
-        if !beta.is_finite() || beta == Vec3::ZERO {
+        // MIS state: panes multiply the density of the last non-delta vertex.
+        prev = match (crosses_pane(&bs), prev) {
+            (true, Prev::Vertex { p, pdf }) => Prev::Vertex {
+                p,
+                pdf: pdf * bs.pdf,
+            },
+            (true, other) => other,
+            (false, _) if bs.delta => Prev::Delta,
+            (false, _) => Prev::Vertex {
+                p: hit.p,
+                pdf: bs.pdf,
+            },
+        };
+        if !walk.advance(&bs, u_rr, s.rr_depth) {
             break;
         }
         ray = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
@@ -254,7 +287,7 @@ pub fn camera_sample(
         let u = sampler.next_2d();
         sampler.next_1d();
         if let Some((wi, bs)) = sh.sample(wo, u_lobe, u) {
-            let cross = bs.delta && bs.lobe == Lobe::Transmission;
+            let cross = crosses_pane(&bs);
             let (depth, prev) = match (cross, bs.delta) {
                 (true, _) => (1, Prev::Camera),
                 (false, true) => (2, Prev::Delta),
