@@ -1,6 +1,7 @@
 //! The `epbr` command line: parses arguments into a job and calls the library.
 
 use clap::{Parser, Subcommand};
+use epbr::accel::Backend;
 use epbr::app::{JobError, RenderJob, run_render};
 use epbr::math::sampler::SamplerKind;
 use epbr::render::Integrator;
@@ -74,6 +75,9 @@ struct RenderArgs {
     /// Random numbers: `sobol` (Owen-scrambled Sobol pairs, lower error) or `independent`.
     #[arg(long, value_enum, default_value_t = SamplerKind::Sobol)]
     sampler: SamplerKind,
+    /// Acceleration structure: `bvh` (obvhs CWBVH, default) or `bvh2` (binary BVH).
+    #[arg(long, value_enum, default_value_t = Backend::Bvh)]
+    accel: Backend,
     /// Seconds between checkpoints and intermediate outputs.
     #[arg(long, default_value_t = 30.0)]
     checkpoint_seconds: f64,
@@ -101,6 +105,7 @@ fn main() -> ExitCode {
                 no_x: a.no_x,
                 integrator: a.integrator,
                 sampler: a.sampler,
+                backend: a.accel,
                 checkpoint_seconds: a.checkpoint_seconds,
                 quiet: a.quiet,
             };

@@ -93,6 +93,22 @@ fn closed_sphere_with_russian_roulette_and_pixel_centre() {
 }
 
 #[test]
+fn closed_sphere_with_every_backend_and_sampler() {
+    use epbr::accel::Backend;
+    use epbr::math::sampler::SamplerKind;
+    let scene = closed_sphere_scene();
+    let expected = 1.0 - 0.5f64.powi(4);
+    for backend in [Backend::Bvh, Backend::Bvh2] {
+        let s = RenderSettings { want_x: false, rr_depth: 100, ..settings(64, 4) };
+        let film = render_with(&scene, &s, backend);
+        assert_converges(&film, expected, &format!("{backend:?}"));
+        // Sobol: the variance estimate is conservative, so the same bounds hold.
+        let film = render_with(&scene, &RenderSettings { sampler: SamplerKind::Sobol, ..s }, backend);
+        assert_converges(&film, expected, &format!("{backend:?} sobol"));
+    }
+}
+
+#[test]
 fn smooth_glass_pane_in_white_furnace_is_one() {
     let mut glass = lambert(1.0);
     glass.transmission = 1.0;

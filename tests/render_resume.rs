@@ -164,3 +164,22 @@ fn bad_command_lines_are_errors_not_panics() {
     }
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+#[test]
+fn image_is_bit_identical_for_any_thread_count() {
+    let tmp = std::env::temp_dir().join(format!("epbr_threads_{}", std::process::id()));
+    let mut images = Vec::new();
+    for threads in ["1", "2", "3"] {
+        let out = tmp.join(threads);
+        let mut args = render_args(&out, 8);
+        let i = args.iter().position(|a| a == "--threads").unwrap();
+        args[i + 1] = threads.to_string();
+        assert!(epbr().args(&args).status().unwrap().success());
+        images.push((read(&out.join("beauty.exr")), read(&out.join("x.exr"))));
+    }
+    assert!(
+        images.windows(2).all(|w| w[0] == w[1]),
+        "images differ between thread counts"
+    );
+    let _ = std::fs::remove_dir_all(&tmp);
+}

@@ -19,14 +19,7 @@ impl CwBvhBackend {
                 tris: Vec::new(),
             };
         }
-        let otris: Vec<obvhs::triangle::Triangle> = triangles
-            .iter()
-            .map(|t| obvhs::triangle::Triangle {
-                v0: Vec3A::from(t.v0),
-                v1: Vec3A::from(t.v1),
-                v2: Vec3A::from(t.v2),
-            })
-            .collect();
+        let otris = to_obvhs(triangles);
         let bvh = build_cwbvh_from_tris(
             &otris,
             BvhBuildParams::medium_build(),
@@ -87,7 +80,19 @@ impl CwBvhBackend {
 /// `signum / EPSILON`, and the two disagree for -0.0, so an axis-aligned ray such as
 /// (-0, -0, -1) missed everything (found by `closest_hit_and_filter`).
 #[inline]
-fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
+pub(super) fn obvhs_ray(ray: &Ray) -> obvhs::ray::Ray {
     let dir = ray.dir + glam::Vec3::ZERO;
     obvhs::ray::Ray::new(Vec3A::from(ray.origin), Vec3A::from(dir), 0.0, ray.tmax)
+}
+
+/// Our triangles as obvhs's.
+pub(super) fn to_obvhs(triangles: &[Triangle]) -> Vec<obvhs::triangle::Triangle> {
+    triangles
+        .iter()
+        .map(|t| obvhs::triangle::Triangle {
+            v0: Vec3A::from(t.v0),
+            v1: Vec3A::from(t.v1),
+            v2: Vec3A::from(t.v2),
+        })
+        .collect()
 }

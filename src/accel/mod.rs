@@ -7,6 +7,7 @@
 //! materials or scenes.
 
 mod bvh;
+mod bvh2;
 mod triangle;
 
 pub use triangle::{Hit, Triangle};
@@ -32,20 +33,35 @@ impl Ray {
 /// The acceleration backends (a closed set).
 pub enum Accel {
     Bvh(bvh::CwBvhBackend),
+    Bvh2(bvh2::Bvh2Backend),
 }
 
 /// Which backend to build.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
+    /// obvhs's compressed wide BVH (CWBVH).
     #[default]
     Bvh,
+    /// obvhs's binary BVH.
+    Bvh2,
 }
 
 impl Accel {
     pub fn build(backend: Backend, triangles: &[Triangle]) -> Self {
         match backend {
             Backend::Bvh => Accel::Bvh(bvh::CwBvhBackend::build(triangles)),
+            Backend::Bvh2 => Accel::Bvh2(bvh2::Bvh2Backend::build(triangles)),
         }
     }
 
@@ -54,6 +70,7 @@ impl Accel {
     pub fn occluded<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, accept: F) -> bool {
         match self {
             Accel::Bvh(b) => b.occluded(ray, accept),
+            Accel::Bvh2(b) => b.occluded(ray, accept),
         }
     }
 
@@ -63,6 +80,7 @@ impl Accel {
     pub fn intersect<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, accept: F) -> Option<Hit> {
         match self {
             Accel::Bvh(b) => b.intersect(ray, accept),
+            Accel::Bvh2(b) => b.intersect(ray, accept),
         }
     }
 }
@@ -79,11 +97,18 @@ mod tests {
         [Triangle::new(a, b, c), Triangle::new(a, c, d)]
     }
 
+    const BACKENDS: [Backend; 2] = [Backend::Bvh, Backend::Bvh2];
+
     #[test]
     fn closest_hit_and_filter() {
         let mut tris = quad(-1.0).to_vec();
         tris.extend(quad(-2.0));
-        let accel = Accel::build(Backend::Bvh, &tris);
+        for backend in BACKENDS {
+            closest_hit_and_filter_with(Accel::build(backend, &tris), &tris);
+        }
+    }
+
+    fn closest_hit_and_filter_with(accel: Accel, tris: &[Triangle]) {
         let ray = Ray::new(Vec3::new(0.2, 0.1, 0.0), -Vec3::Z, f32::INFINITY);
         let h = accel.intersect(&ray, |_, _, _| true).unwrap();
         assert!((h.t - 1.0).abs() < 1e-6 && h.prim < 2);
@@ -102,27 +127,31 @@ mod tests {
 
     #[test]
     fn axis_aligned_rays_with_signed_zeros_hit() {
-        let accel = Accel::build(Backend::Bvh, &quad(-1.0));
-        for d in [
-            Vec3::new(0.0, 0.0, -1.0),
-            Vec3::new(-0.0, -0.0, -1.0),
-            Vec3::new(-0.0, 0.0, -1.0),
-        ] {
-            for o in [Vec3::new(0.2, 0.1, 0.0), Vec3::ZERO] {
-                let ray = Ray::new(o, d, f32::INFINITY);
-                assert!(
-                    accel.intersect(&ray, |_, _, _| true).is_some(),
-                    "{d} from {o}"
-                );
-                assert!(accel.occluded(&ray, |_, _, _| true), "{d} from {o}");
+        for accel in BACKENDS.map(|b| Accel::build(b, &quad(-1.0))) {
+            for d in [
+                Vec3::new(0.0, 0.0, -1.0),
+                Vec3::new(-0.0, -0.0, -1.0),
+                Vec3::new(-0.0, 0.0, -1.0),
+            ] {
+                for o in [Vec3::new(0.2, 0.1, 0.0), Vec3::ZERO] {
+                    let ray = Ray::new(o, d, f32::INFINITY);
+                    assert!(
+                        accel.intersect(&ray, |_, _, _| true).is_some(),
+                        "{d} from {o}"
+                    );
+                    assert!(accel.occluded(&ray, |_, _, _| true), "{d} from {o}");
+                }
             }
         }
     }
 
     #[test]
     fn empty_scene_misses() {
-        let accel = Accel::build(Backend::Bvh, &[]);
-        let ray = Ray::new(Vec3::ZERO, Vec3::X, f32::INFINITY);
-        assert!(accel.intersect(&ray, |_, _, _| true).is_none());
+        for backend in BACKENDS {
+            let accel = Accel::build(backend, &[]);
+            let ray = Ray::new(Vec3::ZERO, Vec3::X, f32::INFINITY);
+            assert!(accel.intersect(&ray, |_, _, _| true).is_none());
+            assert!(!accel.occluded(&ray, |_, _, _| true));
+        }
     }
 }

@@ -37,6 +37,8 @@ pub struct RenderJob {
     pub no_x: bool,
     pub integrator: Integrator,
     pub sampler: crate::math::sampler::SamplerKind,
+    /// Acceleration backend.
+    pub backend: Backend,
     /// Seconds between checkpoints (and intermediate outputs).
     pub checkpoint_seconds: f64,
     pub quiet: bool,
@@ -69,6 +71,7 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         height,
         integrator: job.integrator,
         sampler: job.sampler,
+        accel: job.backend,
         pixel_center: job.pixel_center,
         want_x: !job.no_x && job.integrator == Integrator::Path,
         ..d
@@ -136,7 +139,7 @@ pub fn run_render(job: &RenderJob) -> Result<Vec<RenderOutcome>, JobError> {
                 job.threads.unwrap_or(0)
             ))
         })?;
-    let world = pool.install(|| World::new(&scene, Backend::Bvh));
+    let world = pool.install(|| World::new(&scene, job.backend));
     let load_seconds = t_load.elapsed().as_secs_f64();
     let mut outcomes = Vec::new();
     for &ci in &cams {

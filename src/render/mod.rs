@@ -54,6 +54,9 @@ pub struct RenderSettings {
     pub width: u32,
     pub height: u32,
     pub integrator: Integrator,
+    /// Acceleration backend (recorded; the world is built with it).
+    #[serde(default)]
+    pub accel: crate::accel::Backend,
     /// Random-number stream: Owen-scrambled Sobol (default) or independent.
     #[serde(default)]
     pub sampler: SamplerKind,
@@ -77,6 +80,7 @@ impl Default for RenderSettings {
             width: 640,
             height: 480,
             integrator: Integrator::Path,
+            accel: crate::accel::Backend::Bvh,
             sampler: SamplerKind::Sobol,
             pixel_center: false,
             want_x: true,

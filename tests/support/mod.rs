@@ -117,7 +117,12 @@ pub fn scene(meshes: Vec<Mesh>, materials: Vec<Material>, cam: Camera, env: Opti
 
 /// Render `scene`'s first camera and return the film.
 pub fn render(scene: &Scene, settings: &RenderSettings) -> Film {
-    let world = World::new(scene, Backend::Bvh);
+    render_with(scene, settings, Backend::Bvh)
+}
+
+/// Render with a given acceleration backend.
+pub fn render_with(scene: &Scene, settings: &RenderSettings, backend: Backend) -> Film {
+    let world = World::new(scene, backend);
     let rays = RayGen::new(&scene.cameras[0], settings.width, settings.height);
     let mut film = Film::new(settings.width, settings.height);
     render_pass(&world, &rays, settings, &mut film, 0, settings.spp, &|_| {});
