@@ -99,11 +99,22 @@ fn closed_sphere_with_every_backend_and_sampler() {
     let scene = closed_sphere_scene();
     let expected = 1.0 - 0.5f64.powi(4);
     for backend in [Backend::Bvh, Backend::Bvh2] {
-        let s = RenderSettings { want_x: false, rr_depth: 100, ..settings(64, 4) };
+        let s = RenderSettings {
+            want_x: false,
+            rr_depth: 100,
+            ..settings(64, 4)
+        };
         let film = render_with(&scene, &s, backend);
         assert_converges(&film, expected, &format!("{backend:?}"));
         // Sobol: the variance estimate is conservative, so the same bounds hold.
-        let film = render_with(&scene, &RenderSettings { sampler: SamplerKind::Sobol, ..s }, backend);
+        let film = render_with(
+            &scene,
+            &RenderSettings {
+                sampler: SamplerKind::Sobol,
+                ..s
+            },
+            backend,
+        );
         assert_converges(&film, expected, &format!("{backend:?} sobol"));
     }
 }

@@ -8,6 +8,7 @@
 
 mod bvh;
 mod bvh2;
+mod leaves;
 mod triangle;
 
 pub use triangle::{Hit, Triangle};
