@@ -13,9 +13,13 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// Largest image side accepted, and largest pixel count (a 16k x 16k image).
+/// Largest image side accepted.
 pub const MAX_SIDE: u32 = 32768;
-pub const MAX_PIXELS: u64 = 16384 * 16384;
+/// Largest film accepted: the f64 accumulators of every pixel must fit in this many bytes
+/// (12 GiB: an 8K UHD frame, 7680 x 4320, fits).
+pub const MAX_FILM_BYTES: u64 = 12 << 30;
+/// Largest pixel count, from [`MAX_FILM_BYTES`].
+pub const MAX_PIXELS: u64 = MAX_FILM_BYTES / std::mem::size_of::<crate::render::film::PixelAccum>() as u64;
 /// Largest sample count per pixel accepted.
 pub const MAX_SPP: u32 = 1 << 24;
 
@@ -83,7 +87,7 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         || settings.width as u64 * settings.height as u64 > MAX_PIXELS
     {
         return Err(JobError::Invalid(format!(
-            "resolution {}x{} is out of range (each side 1..={MAX_SIDE}, at most {MAX_PIXELS} pixels)",
+            "resolution {}x{} is out of range (each side 1..={MAX_SIDE}, at most {MAX_PIXELS} pixels, whose accumulators take 12 GiB)",
             settings.width, settings.height
         )));
     }
