@@ -19,7 +19,8 @@ pub const MAX_SIDE: u32 = 32768;
 /// (12 GiB: an 8K UHD frame, 7680 x 4320, fits).
 pub const MAX_FILM_BYTES: u64 = 12 << 30;
 /// Largest pixel count, from [`MAX_FILM_BYTES`].
-pub const MAX_PIXELS: u64 = MAX_FILM_BYTES / std::mem::size_of::<crate::render::film::PixelAccum>() as u64;
+pub const MAX_PIXELS: u64 =
+    MAX_FILM_BYTES / std::mem::size_of::<crate::render::film::PixelAccum>() as u64;
 /// Largest sample count per pixel accepted.
 pub const MAX_SPP: u32 = 1 << 24;
 

@@ -24,8 +24,6 @@ pub struct SurfaceHit {
     pub uv: [Vec2; 2],
     /// Tangent (xyz) and handedness (w) for normal mapping, if the mesh has them.
     pub tangent: Option<glam::Vec4>,
-    /// Surface derivative along u, for meshes with UVs but no tangents.
-    pub dpdu: Vec3,
     pub prim: u32,
     pub mesh: u32,
     pub material: u32,
@@ -63,29 +61,12 @@ impl SurfaceHit {
                     + mesh.tangents[idx[2] as usize] * b2,
             )
         };
-        let dpdu = if mesh.uvs.is_empty() {
-            e1
-        } else {
-            let (u0, u1, u2) = (
-                mesh.uvs[idx[0] as usize],
-                mesh.uvs[idx[1] as usize],
-                mesh.uvs[idx[2] as usize],
-            );
-            let (d1, d2) = (u1 - u0, u2 - u0);
-            let det = d1.x * d2.y - d1.y * d2.x;
-            if det.abs() > 1e-12 {
-                (e1 * d2.y - e2 * d1.y) / det
-            } else {
-                e1
-            }
-        };
         SurfaceHit {
             p,
             ng,
             ns,
             uv: world.uvs(h.prim, b1, b2),
             tangent,
-            dpdu,
             prim: h.prim,
             mesh: pr.mesh,
             material: mesh.material,
@@ -136,7 +117,14 @@ impl Shading {
     /// Evaluate the material at `hit` seen from direction `wo` (unit, toward the viewer).
     pub fn new(world: &World, hit: &SurfaceHit, wo: Vec3) -> Self {
         let mat = &world.scene.materials[hit.material as usize];
-        let point = mat.eval(&world.scene.textures, &hit.uv);
+        // Untextured materials were evaluated once, when the world was built.
+        let (point, bsdf) = match world.constant_material(hit.material) {
+            Some(c) => c,
+            None => {
+                let p = mat.eval(&world.scene.textures, &hit.uv);
+                (p, Bsdf::new(&p.params))
+            }
+        };
         let ng = if wo.dot(hit.ng) >= 0.0 {
             hit.ng
         } else {
@@ -152,7 +140,7 @@ impl Shading {
         if let Some(nt) = point.normal_ts {
             let (t, w) = match hit.tangent {
                 Some(t4) => (t4.truncate(), if t4.w < 0.0 { -1.0 } else { 1.0 }),
-                None => (hit.dpdu, 1.0),
+                None => (world.dpdu(hit.prim), 1.0),
             };
             // The tangent frame follows the unflipped vertex normal; flip the result after.
             let base = Frame::from_normal_tangent(hit.ns, t);
@@ -170,17 +158,15 @@ impl Shading {
         if wo.dot(ns) <= 1e-4 {
             ns = ng;
         }
-        let frame = match hit.tangent {
-            Some(t4) => Frame::from_normal_tangent(ns, t4.truncate()),
-            None => Frame::from_normal_tangent(ns, hit.dpdu),
-        };
+        // The BSDF is isotropic: any frame around the shading normal will do.
+        let frame = Frame::from_normal(ns);
         let emits = !absorbing && (hit.front || mat.emission_two_sided);
         let le = if emits { point.emission } else { Vec3::ZERO };
         Shading {
             hit: *hit,
             ng,
             frame,
-            bsdf: Bsdf::new(&point.params),
+            bsdf,
             point,
             le,
             absorbing,

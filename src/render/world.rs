@@ -2,9 +2,11 @@
 //! per-primitive lookups the integrator needs, and the light set. Built once per render.
 
 use crate::accel::{Accel, Backend, Hit, Ray, Triangle};
+use crate::bsdf::Bsdf;
 use crate::math::sampler::{hash_combine, u32_to_unit};
 use crate::render::lights::LightSet;
 use crate::render::surface::SurfaceHit;
+use crate::scene::material::SurfacePoint;
 use crate::scene::{AlphaMode, Scene};
 use glam::{Vec2, Vec3};
 
@@ -30,6 +32,8 @@ pub struct World<'s> {
     pub may_transmit: Vec<bool>,
     /// Can any shadow ray pass through anything? If not, shadow rays are any-hit tests.
     pub any_transmit: bool,
+    /// Per material without textures: its evaluated parameters and BSDF, made once.
+    constant: Vec<Option<(SurfacePoint, Bsdf)>>,
     pub lights: LightSet,
     /// Bounding sphere of the geometry (for distant lights).
     pub center: Vec3,
@@ -61,6 +65,16 @@ impl<'s> World<'s> {
             .iter()
             .map(|m| m.transmission > 0.0)
             .collect();
+        let constant = scene
+            .materials
+            .iter()
+            .map(|m| {
+                m.is_untextured().then(|| {
+                    let p = m.eval(&scene.textures, &[Vec2::ZERO; 2]);
+                    (p, Bsdf::new(&p.params))
+                })
+            })
+            .collect();
         let prim_material = prims
             .iter()
             .map(|p| scene.meshes[p.mesh as usize].material)
@@ -88,6 +102,7 @@ impl<'s> World<'s> {
             alpha_test,
             any_transmit: may_transmit.iter().any(|&t| t),
             may_transmit,
+            constant,
             lights,
             center,
             radius,
@@ -161,6 +176,32 @@ impl<'s> World<'s> {
 }
 
 impl World<'_> {
+    /// The evaluated parameters and BSDF of an untextured material.
+    #[inline]
+    pub fn constant_material(&self, material: u32) -> Option<(SurfacePoint, Bsdf)> {
+        self.constant[material as usize]
+    }
+
+    /// Surface derivative dp/du of a primitive (its first edge when it has no UVs), the
+    /// tangent for normal mapping on meshes without tangents.
+    pub fn dpdu(&self, prim: u32) -> Vec3 {
+        let pr = self.prims[prim as usize];
+        let mesh = &self.scene.meshes[pr.mesh as usize];
+        let t = &self.triangles[prim as usize];
+        let (e1, e2) = (t.v1 - t.v0, t.v2 - t.v0);
+        if mesh.uvs.is_empty() {
+            return e1;
+        }
+        let idx = mesh.indices[pr.tri as usize].map(|i| mesh.uvs[i as usize]);
+        let (d1, d2) = (idx[1] - idx[0], idx[2] - idx[0]);
+        let det = d1.x * d2.y - d1.y * d2.x;
+        if det.abs() > 1e-12 {
+            (e1 * d2.y - e2 * d1.y) / det
+        } else {
+            e1
+        }
+    }
+
     /// Radiance emitted by primitive `prim` at barycentrics `b` in direction `dir` (unit,
     /// leaving the surface): the front face only unless the material is two-sided.
     pub fn emission_toward(&self, prim: u32, b: Vec2, dir: Vec3) -> Vec3 {

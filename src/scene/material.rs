@@ -114,6 +114,20 @@ pub struct SurfacePoint {
 }
 
 impl Material {
+    /// No texture at all: the material evaluates to the same numbers everywhere.
+    pub fn is_untextured(&self) -> bool {
+        [
+            &self.base_color_tex,
+            &self.metallic_roughness_tex,
+            &self.transmission_tex,
+            &self.specular_tex,
+            &self.normal_tex,
+            &self.emission_tex,
+        ]
+        .iter()
+        .all(|t| t.is_none())
+    }
+
     pub fn is_emissive(&self) -> bool {
         self.emission.max_element() > 0.0
     }
