@@ -8,6 +8,8 @@
 
 mod bvh;
 mod bvh2;
+#[cfg(feature = "embree")]
+mod embree;
 mod leaves;
 mod triangle;
 
@@ -31,10 +33,31 @@ impl Ray {
     }
 }
 
+/// What to tell a user who asks for Embree in a build without it.
+pub const EMBREE_MISSING: &str = "this epbr was built without Embree: run scripts/setup_embree.sh, then build with --features embree";
+
+impl Backend {
+    /// The fastest backend this build has: Embree when compiled in, else the CWBVH.
+    pub fn preferred() -> Self {
+        if cfg!(feature = "embree") {
+            Backend::Embree
+        } else {
+            Backend::Bvh
+        }
+    }
+
+    /// Is this backend compiled in?
+    pub fn available(self) -> bool {
+        self != Backend::Embree || cfg!(feature = "embree")
+    }
+}
+
 /// The acceleration backends (a closed set).
 pub enum Accel {
     Bvh(bvh::CwBvhBackend),
     Bvh2(bvh2::Bvh2Backend),
+    #[cfg(feature = "embree")]
+    Embree(embree::EmbreeBackend),
 }
 
 /// Which backend to build.
@@ -56,6 +79,8 @@ pub enum Backend {
     Bvh,
     /// obvhs's binary BVH.
     Bvh2,
+    /// Embree 4 (only in builds with the `embree` cargo feature).
+    Embree,
 }
 
 impl Accel {
@@ -63,6 +88,10 @@ impl Accel {
         match backend {
             Backend::Bvh => Accel::Bvh(bvh::CwBvhBackend::build(triangles)),
             Backend::Bvh2 => Accel::Bvh2(bvh2::Bvh2Backend::build(triangles)),
+            #[cfg(feature = "embree")]
+            Backend::Embree => Accel::Embree(embree::EmbreeBackend::build(triangles)),
+            #[cfg(not(feature = "embree"))]
+            Backend::Embree => panic!("{}", EMBREE_MISSING),
         }
     }
 
@@ -72,6 +101,8 @@ impl Accel {
         match self {
             Accel::Bvh(b) => b.occluded(ray, accept),
             Accel::Bvh2(b) => b.occluded(ray, accept),
+            #[cfg(feature = "embree")]
+            Accel::Embree(b) => b.occluded(ray, accept),
         }
     }
 
@@ -82,6 +113,8 @@ impl Accel {
         match self {
             Accel::Bvh(b) => b.intersect(ray, accept),
             Accel::Bvh2(b) => b.intersect(ray, accept),
+            #[cfg(feature = "embree")]
+            Accel::Embree(b) => b.intersect(ray, accept),
         }
     }
 }
@@ -98,7 +131,10 @@ mod tests {
         [Triangle::new(a, b, c), Triangle::new(a, c, d)]
     }
 
+    #[cfg(not(feature = "embree"))]
     const BACKENDS: [Backend; 2] = [Backend::Bvh, Backend::Bvh2];
+    #[cfg(feature = "embree")]
+    const BACKENDS: [Backend; 3] = [Backend::Bvh, Backend::Bvh2, Backend::Embree];
 
     #[test]
     fn closest_hit_and_filter() {

@@ -131,6 +131,9 @@ pub fn run_render(job: &RenderJob) -> Result<Vec<RenderOutcome>, JobError> {
         }
     }
     let cams = cameras_for(job, &scene)?;
+    if !job.backend.available() {
+        return Err(JobError::Invalid(crate::accel::EMBREE_MISSING.to_string()));
+    }
     let base = job
         .out
         .clone()
