@@ -127,7 +127,7 @@ fn resume_refuses_a_checkpoint_of_other_settings() {
 #[test]
 fn bad_command_lines_are_errors_not_panics() {
     let tmp = std::env::temp_dir().join(format!("epbr_badcli_{}", std::process::id()));
-    let cases: Vec<(Vec<&str>, &str)> = vec![
+    let mut cases: Vec<(Vec<&str>, &str)> = vec![
         (
             vec![
                 "render",
@@ -153,6 +153,12 @@ fn bad_command_lines_are_errors_not_panics() {
         ),
         (vec!["render", "does/not/exist.gltf"], "does/not/exist.gltf"),
     ];
+    if !cfg!(feature = "embree") {
+        cases.push((
+            vec!["render", "scenes/cornell-box", "--accel", "embree"],
+            "--features embree",
+        ));
+    }
     for (args, needle) in cases {
         let out = epbr().args(&args).arg("--out").arg(&tmp).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
