@@ -40,9 +40,10 @@ fn read(path: &Path) -> Vec<u8> {
 }
 
 /// Start a render of `spp` into `out`, and interrupt it (SIGINT) once a checkpoint exists.
-fn render_and_interrupt(out: &Path, spp: u32) -> std::process::ExitStatus {
+fn render_and_interrupt(out: &Path, spp: u32, extra: &[&str]) -> std::process::ExitStatus {
     let mut child = epbr()
         .args(render_args(out, spp))
+        .args(extra)
         .arg("--checkpoint-seconds")
         .arg("0.1")
         .stderr(Stdio::null())
@@ -68,48 +69,65 @@ fn render_and_interrupt(out: &Path, spp: u32) -> std::process::ExitStatus {
 
 #[test]
 fn interrupted_render_resumes_to_the_same_image() {
-    let tmp = std::env::temp_dir().join(format!("epbr_resume_{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    let (full, part) = (tmp.join("full"), tmp.join("part"));
-    let spp = 400;
-    let ok = epbr().args(render_args(&full, spp)).status().unwrap();
-    assert!(ok.success());
+    // With the buffers (their sums are in the checkpoint) and without (they are not).
+    for extra in [&[][..], &["--no-x"][..]] {
+        let tmp = std::env::temp_dir().join(format!(
+            "epbr_resume_{}_{}",
+            std::process::id(),
+            extra.len()
+        ));
+        let _ = std::fs::remove_dir_all(&tmp);
+        let (full, part) = (tmp.join("full"), tmp.join("part"));
+        let spp = 400;
+        let ok = epbr()
+            .args(render_args(&full, spp))
+            .args(extra)
+            .status()
+            .unwrap();
+        assert!(ok.success());
 
-    let status = render_and_interrupt(&part, spp);
-    assert_eq!(status.code(), Some(130), "interrupted render exits 130");
-    assert!(part.join("checkpoint.bin").exists());
-    let meta: serde_json::Value = serde_json::from_slice(&read(&part.join("meta.json"))).unwrap();
-    let done = meta["spp_done"].as_u64().unwrap();
-    assert!(done > 0 && done < spp as u64, "interrupted at {done} spp");
-    assert_eq!(meta["complete"], false);
+        let status = render_and_interrupt(&part, spp, extra);
+        assert_eq!(status.code(), Some(130), "interrupted render exits 130");
+        assert!(part.join("checkpoint.bin").exists());
+        let meta: serde_json::Value =
+            serde_json::from_slice(&read(&part.join("meta.json"))).unwrap();
+        let done = meta["spp_done"].as_u64().unwrap();
+        assert!(done > 0 && done < spp as u64, "interrupted at {done} spp");
+        assert_eq!(meta["complete"], false);
 
-    // Resume to the end: identical to the uninterrupted render.
-    let ok = epbr()
-        .args(render_args(&part, spp))
-        .arg("--resume")
-        .status()
-        .unwrap();
-    assert!(ok.success());
-    assert!(
-        !part.join("checkpoint.bin").exists(),
-        "checkpoint removed when complete"
-    );
-    assert!(
-        read(&part.join("beauty.exr")) == read(&full.join("beauty.exr")),
-        "resumed beauty differs"
-    );
-    assert!(
-        read(&part.join("x.exr")) == read(&full.join("x.exr")),
-        "resumed buffers differ"
-    );
-    let _ = std::fs::remove_dir_all(&tmp);
+        // Resume to the end: identical to the uninterrupted render.
+        let ok = epbr()
+            .args(render_args(&part, spp))
+            .args(extra)
+            .arg("--resume")
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        assert!(
+            !part.join("checkpoint.bin").exists(),
+            "checkpoint removed when complete"
+        );
+        assert!(
+            read(&part.join("beauty.exr")) == read(&full.join("beauty.exr")),
+            "resumed beauty differs {extra:?}"
+        );
+        if extra.is_empty() {
+            assert!(
+                read(&part.join("x.exr")) == read(&full.join("x.exr")),
+                "resumed buffers differ"
+            );
+        } else {
+            assert!(!part.join("x.exr").exists());
+        }
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
 }
 
 #[test]
 fn resume_refuses_a_checkpoint_of_other_settings() {
     let tmp = std::env::temp_dir().join(format!("epbr_resume_other_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
-    assert_eq!(render_and_interrupt(&tmp, 4000).code(), Some(130));
+    assert_eq!(render_and_interrupt(&tmp, 4000, &[]).code(), Some(130));
     let out = epbr()
         .args(render_args(&tmp, 4000))
         .args(["--seed", "7", "--resume"])

@@ -198,7 +198,7 @@ fn render_view(
     let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth } }).to_string();
     let ckpt = dir.join("checkpoint.bin");
     let mut film = match job.resume && ckpt.is_file() {
-        true => match checkpoint::load(&ckpt, &fingerprint)? {
+        true => match checkpoint::load(&ckpt, &fingerprint, settings.want_x)? {
             Some(f) => f,
             None => {
                 return Err(JobError::Invalid(format!(
@@ -232,7 +232,7 @@ fn render_view(
         ));
         let interrupted = INTERRUPTED.load(Ordering::SeqCst);
         if film.spp_done < settings.spp && (interrupted || last_write.elapsed() >= interval) {
-            checkpoint::save(&ckpt, &film, &fingerprint)?;
+            checkpoint::save(&ckpt, &film, &fingerprint, settings.want_x)?;
             write_outputs(
                 scene,
                 ci,

@@ -9,9 +9,17 @@ use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"EPBRCKP1";
 
-/// Serialise the film and a settings fingerprint (JSON) to `path`.
-pub fn save(path: &Path, film: &Film, fingerprint: &str) -> Result<(), OutputError> {
-    let mut b = Vec::with_capacity(64 + film.pixels.len() * (12 + 8 * (9 + NX) + 8));
+/// Bytes per pixel of a checkpoint: counts, beauty sums, miss Le, the buffer sums (only when
+/// the buffers are estimated; the fingerprint says whether they are) and the ids.
+fn pixel_bytes(with_x: bool) -> usize {
+    12 + 8 * (9 + if with_x { NX } else { 0 }) + 8
+}
+
+/// Serialise the film and a settings fingerprint (JSON) to `path`; `with_x` keeps the
+/// buffer sums.
+pub fn save(path: &Path, film: &Film, fingerprint: &str, with_x: bool) -> Result<(), OutputError> {
+    let nx = if with_x { NX } else { 0 };
+    let mut b = Vec::with_capacity(64 + film.pixels.len() * pixel_bytes(with_x));
     b.extend_from_slice(MAGIC);
     for v in [
         film.width,
@@ -26,7 +34,13 @@ pub fn save(path: &Path, film: &Film, fingerprint: &str) -> Result<(), OutputErr
         for v in [p.n, p.hits, p.dropped] {
             b.extend_from_slice(&v.to_le_bytes());
         }
-        for v in p.sum.iter().chain(&p.sq).chain(&p.miss_le).chain(&p.x) {
+        for v in p
+            .sum
+            .iter()
+            .chain(&p.sq)
+            .chain(&p.miss_le)
+            .chain(&p.x[..nx])
+        {
             b.extend_from_slice(&v.to_le_bytes());
         }
     }
@@ -37,8 +51,10 @@ pub fn save(path: &Path, film: &Film, fingerprint: &str) -> Result<(), OutputErr
     write_bytes_atomic(path, &b)
 }
 
-/// Load a checkpoint; `Ok(None)` when it was made with other settings.
-pub fn load(path: &Path, fingerprint: &str) -> Result<Option<Film>, OutputError> {
+/// Load a checkpoint saved with the same `with_x`; `Ok(None)` when it was made with other
+/// settings.
+pub fn load(path: &Path, fingerprint: &str, with_x: bool) -> Result<Option<Film>, OutputError> {
+    let nx = if with_x { NX } else { 0 };
     let bad = |m: &str| OutputError::Read {
         path: path.to_path_buf(),
         message: m.to_string(),
@@ -58,7 +74,7 @@ pub fn load(path: &Path, fingerprint: &str) -> Result<Option<Film>, OutputError>
         return Ok(None);
     }
     let n = width as usize * height as usize;
-    let expected = n * (12 + 8 * (9 + NX) + 8);
+    let expected = n * pixel_bytes(with_x);
     if bytes.len() - r.at != expected {
         return Err(bad("size does not match its header"));
     }
@@ -76,7 +92,7 @@ pub fn load(path: &Path, fingerprint: &str) -> Result<Option<Film>, OutputError>
             .iter_mut()
             .chain(p.sq.iter_mut())
             .chain(p.miss_le.iter_mut())
-            .chain(p.x.iter_mut())
+            .chain(p.x[..nx].iter_mut())
         {
             *v = r.f64().unwrap();
         }
