@@ -207,3 +207,70 @@ fn image_is_bit_identical_for_any_thread_count() {
     );
     let _ = std::fs::remove_dir_all(&tmp);
 }
+
+#[test]
+fn resume_skips_views_already_complete() {
+    let tmp = std::env::temp_dir().join(format!("epbr_resume_views_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let args = |out: &Path| {
+        let mut a: Vec<String> = [
+            "render",
+            "scenes/material-spheres",
+            "--camera",
+            "all",
+            "--spp",
+            "2",
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--threads",
+            "2",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        a.extend(["--out".to_string(), out.display().to_string()]);
+        a
+    };
+    assert!(
+        epbr()
+            .args(args(&tmp))
+            .arg("-q")
+            .status()
+            .unwrap()
+            .success()
+    );
+    let before = read(&tmp.join("front/beauty.exr"));
+    let stamp = std::fs::metadata(tmp.join("front/meta.json"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let out = epbr().args(args(&tmp)).arg("--resume").output().unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("front: already complete") && err.contains("low: already complete"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::metadata(tmp.join("front/meta.json"))
+            .unwrap()
+            .modified()
+            .unwrap(),
+        stamp
+    );
+    assert!(read(&tmp.join("front/beauty.exr")) == before);
+    // Other settings are rendered anew.
+    let out = epbr()
+        .args(args(&tmp))
+        .args(["--seed", "5", "--resume", "-q"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(
+        read(&tmp.join("front/beauty.exr")) != before,
+        "a new seed must re-render"
+    );
+    let _ = std::fs::remove_dir_all(&tmp);
+}

@@ -197,6 +197,18 @@ fn render_view(
     let rays = RayGen::new(cam, settings.width, settings.height);
     let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth } }).to_string();
     let ckpt = dir.join("checkpoint.bin");
+    if job.resume && !ckpt.is_file() {
+        if let Some(done) = finished_view(dir, scene, cam, settings) {
+            if !job.quiet {
+                eprintln!(
+                    "{}: already complete in {}, skipped (--resume)",
+                    cam.name,
+                    dir.display()
+                );
+            }
+            return Ok(done);
+        }
+    }
     let mut film = match job.resume && ckpt.is_file() {
         true => match checkpoint::load(&ckpt, &fingerprint, settings.want_x)? {
             Some(f) => f,
@@ -273,6 +285,32 @@ fn render_view(
         seconds,
         samples_per_second,
         dropped: film.dropped(),
+    })
+}
+
+/// With `--resume`, a view whose folder already holds a complete render with these settings
+/// (its meta.json says so) is not rendered again, so a multi-camera job interrupted in a
+/// later camera loses none of the cameras it finished.
+fn finished_view(
+    dir: &Path,
+    scene: &Scene,
+    cam: &crate::scene::Camera,
+    settings: &RenderSettings,
+) -> Option<RenderOutcome> {
+    let meta: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("meta.json")).ok()?).ok()?;
+    let same = meta["complete"] == true
+        && meta["scene"]["name"] == scene.name.as_str()
+        && meta["camera"]["name"] == cam.name.as_str()
+        && meta["settings"] == serde_json::to_value(settings).ok()?
+        && dir.join("beauty.exr").is_file()
+        && (!settings.want_x || dir.join("x.exr").is_file());
+    same.then(|| RenderOutcome {
+        dir: dir.to_path_buf(),
+        camera: cam.name.clone(),
+        seconds: meta["seconds_render"].as_f64().unwrap_or(0.0),
+        samples_per_second: meta["samples_per_second"].as_f64().unwrap_or(0.0),
+        dropped: meta["dropped_nonfinite_samples"].as_u64().unwrap_or(0),
     })
 }
 
