@@ -100,7 +100,8 @@ pub fn crosses_pane(bs: &BsdfSample) -> bool {
 }
 
 /// Next-event estimation at `sh`: the kernels at the light direction and the factor that
-/// multiplies them (radiance x transmittance x MIS weight x cos / pdf).
+/// multiplies them (radiance x transmittance x MIS weight x cos / pdf). Always consumes its
+/// three dimensions, so the stream stays aligned whether or not there are lights.
 fn direct(world: &World, sh: &Shading, wo: Vec3, sampler: &mut Sampler) -> Option<(Kernels, Vec3)> {
     let u_sel = sampler.next_1d();
     let u = sampler.next_2d();
@@ -173,13 +174,8 @@ pub fn radiance(
             break;
         }
         // Light sampling.
-        if !world.lights.is_empty() {
-            if let Some((k, c)) = direct(world, &sh, wo, sampler) {
-                l += beta * sh.bsdf.combine(&k) * c;
-            }
-        } else {
-            sampler.next_1d();
-            sampler.next_2d();
+        if let Some((k, c)) = direct(world, &sh, wo, sampler) {
+            l += beta * sh.bsdf.combine(&k) * c;
         }
         // BSDF sampling.
         let u_lobe = sampler.next_1d();
@@ -275,13 +271,8 @@ pub fn camera_sample(
             s2 += k.s2 * c;
             q += k.q * c;
         };
-        if !world.lights.is_empty() {
-            if let Some((k, c)) = direct(world, &sh, wo, sampler) {
-                add(&k, c);
-            }
-        } else {
-            sampler.next_1d();
-            sampler.next_2d();
+        if let Some((k, c)) = direct(world, &sh, wo, sampler) {
+            add(&k, c);
         }
         let u_lobe = sampler.next_1d();
         let u = sampler.next_2d();
