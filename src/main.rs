@@ -152,7 +152,8 @@ fn default_scene() -> PathBuf {
     }
 }
 
-/// Ctrl-C finishes the current pass, saves a checkpoint and exits.
+/// Ctrl-C (SIGINT), SIGTERM and SIGHUP finish the current pass, save a checkpoint and exit
+/// 130; a second signal quits at once.
 fn ctrlc_handler() -> Result<(), ctrlc::Error> {
     ctrlc::set_handler(|| {
         if epbr::app::render_job::INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {

@@ -39,8 +39,14 @@ fn read(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// Start a render of `spp` into `out`, and interrupt it (SIGINT) once a checkpoint exists.
-fn render_and_interrupt(out: &Path, spp: u32, extra: &[&str]) -> std::process::ExitStatus {
+/// Start a render of `spp` into `out`, and interrupt it with `signal` ("INT", "TERM") once a
+/// checkpoint exists.
+fn render_and_interrupt(
+    out: &Path,
+    spp: u32,
+    extra: &[&str],
+    signal: &str,
+) -> std::process::ExitStatus {
     let mut child = epbr()
         .args(render_args(out, spp))
         .args(extra)
@@ -61,7 +67,7 @@ fn render_and_interrupt(out: &Path, spp: u32, extra: &[&str]) -> std::process::E
         std::thread::sleep(Duration::from_millis(20));
     }
     Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     child.wait().unwrap()
@@ -86,7 +92,7 @@ fn interrupted_render_resumes_to_the_same_image() {
             .unwrap();
         assert!(ok.success());
 
-        let status = render_and_interrupt(&part, spp, extra);
+        let status = render_and_interrupt(&part, spp, extra, "INT");
         assert_eq!(status.code(), Some(130), "interrupted render exits 130");
         assert!(part.join("checkpoint.bin").exists());
         let meta: serde_json::Value =
@@ -127,7 +133,10 @@ fn interrupted_render_resumes_to_the_same_image() {
 fn resume_refuses_a_checkpoint_of_other_settings() {
     let tmp = std::env::temp_dir().join(format!("epbr_resume_other_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
-    assert_eq!(render_and_interrupt(&tmp, 4000, &[]).code(), Some(130));
+    assert_eq!(
+        render_and_interrupt(&tmp, 4000, &[], "TERM").code(),
+        Some(130)
+    );
     let out = epbr()
         .args(render_args(&tmp, 4000))
         .args(["--seed", "7", "--resume"])
