@@ -63,6 +63,8 @@ pub struct Mat {
     pub specular: Option<f32>,
     pub specular_tex: Option<Tex>,
     pub double_sided: bool,
+    /// `alphaMode: MASK` with this `alphaCutoff` (the base colour texture's A is the coverage).
+    pub alpha_mask: Option<f32>,
 }
 
 impl Mat {
@@ -85,6 +87,7 @@ impl Mat {
             specular: None,
             specular_tex: None,
             double_sided: false,
+            alpha_mask: None,
         }
     }
 
@@ -122,6 +125,10 @@ impl Mat {
         let mut m = json!({ "name": self.name, "pbrMetallicRoughness": pbr });
         if self.double_sided {
             m["doubleSided"] = json!(true);
+        }
+        if let Some(cutoff) = self.alpha_mask {
+            m["alphaMode"] = json!("MASK");
+            m["alphaCutoff"] = json!(cutoff);
         }
         if let Some(t) = &self.normal_tex {
             let mut j = t.json();

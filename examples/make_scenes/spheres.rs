@@ -40,6 +40,38 @@ pub fn write(root: &Path) {
     );
     doc.object("floor", &fm, floor, false);
 
+    // A perforated screen behind the grid: alpha MASK (round holes where the base colour
+    // texture's alpha is 0), so cut-outs appear in a bundled scene and in its shadows.
+    let holes_n = 128;
+    let holes: Vec<f32> = (0..holes_n * holes_n)
+        .map(|i| {
+            let (x, y) = ((i % holes_n) as f32 + 0.5, (i / holes_n) as f32 + 0.5);
+            let (u, v) = (
+                (x / holes_n as f32 * 8.0).fract() - 0.5,
+                (y / holes_n as f32 * 8.0).fract() - 0.5,
+            );
+            if u * u + v * v < 0.09 { 0.0 } else { 1.0 }
+        })
+        .collect();
+    tx::save_linear_rgba(
+        &dir.join("textures/screen_holes.png"),
+        holes_n,
+        &vec![Vec3::splat(0.6); holes.len()],
+        &holes,
+    );
+    let mut screen = Mat::new("perforated_screen", [1.0; 3], 0.5, 0.0);
+    screen.base_tex = Some(doc.texture("textures/screen_holes.png"));
+    screen.alpha_mask = Some(0.5);
+    screen.double_sided = true;
+    let screen = doc.material(&screen);
+    let sm = quad(
+        Vec3::new(-1.6, 0.0, -0.7),
+        Vec3::X * 3.2,
+        Vec3::Y * 3.2,
+        Vec2::ONE,
+    );
+    doc.object("screen", &sm, screen, false);
+
     let ball = sphere(Vec3::ZERO, 0.2, 48, 24);
     let geo = doc.geometry(&ball, false);
     let rough = [0.0, 0.1, 0.3, 0.6, 1.0];
