@@ -222,3 +222,40 @@ fn rough_glass_and_metal_in_white_furnace_stay_below_one() {
     }
     let _ = Vec4::ONE;
 }
+
+/// A smooth pane crossing is not a bounce, for both strategies, even at the depth limit: a
+/// Lambert plane (albedo a) under an infinite smooth pane (t = 1, eta 1.5) under a uniform
+/// sky L, at max depth 2 (direct light only), has radiance
+/// a L (1/pi) ∫ (1 - F(cos)) cos dω = a L (1 - F0)(1 - 1/21) with Schlick's F.
+#[test]
+fn direct_light_through_a_pane_at_the_depth_limit() {
+    use epbr::scene::Mesh;
+    let mut glass = lambert(1.0);
+    glass.transmission = 1.0;
+    glass.roughness = 0.0;
+    glass.specular = 1.0;
+    let mut pane: Mesh = floor_quad(100.0, 1);
+    for p in pane.positions.iter_mut() {
+        p.y = 1.0;
+    }
+    let sc = scene(
+        vec![floor_quad(100.0, 0), pane],
+        vec![lambert(0.5), glass],
+        camera(Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.3, 0.0, -0.4), 50.0),
+        Some(Vec3::ONE),
+    );
+    let expected = 0.5 * (1.0 - 0.04) * (1.0 - 1.0 / 21.0);
+    for integrator in [Integrator::Path, Integrator::Naive] {
+        let s = RenderSettings {
+            integrator,
+            want_x: false,
+            ..settings(256, 2)
+        };
+        let film = render(&sc, &s);
+        assert_converges(
+            &film,
+            expected,
+            &format!("{integrator:?} through a pane at depth 2"),
+        );
+    }
+}

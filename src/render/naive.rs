@@ -23,7 +23,9 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, sampler: &mut Sam
         let wo = -ray.dir;
         let sh = Shading::new(world, &hit, wo);
         l += beta * sh.le;
-        if sh.absorbing || walk.depth >= s.max_depth {
+        // At the depth limit only a pane crossing (not a bounce) may continue the path.
+        let at_limit = walk.depth >= s.max_depth;
+        if sh.absorbing || (at_limit && !sh.can_cross(wo)) {
             break;
         }
         let u_lobe = sampler.next_1d();
@@ -32,6 +34,9 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, sampler: &mut Sam
         let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
             break;
         };
+        if at_limit && !crate::render::path::crosses_pane(&bs) {
+            break;
+        }
         if !walk.advance(&bs, u_rr, s.rr_depth) {
             break;
         }

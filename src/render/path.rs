@@ -170,12 +170,16 @@ pub fn radiance(
         if sh.le != Vec3::ZERO {
             l += beta * sh.le * emission_weight(world, &sh, prev);
         }
-        if sh.absorbing || walk.depth >= s.max_depth {
+        // At the depth limit only a pane crossing (not a bounce) may continue the path.
+        let at_limit = walk.depth >= s.max_depth;
+        if sh.absorbing || (at_limit && !sh.can_cross(wo)) {
             break;
         }
         // Light sampling.
-        if let Some((k, c)) = direct(world, &sh, wo, sampler) {
-            l += beta * sh.bsdf.combine(&k) * c;
+        if !at_limit {
+            if let Some((k, c)) = direct(world, &sh, wo, sampler) {
+                l += beta * sh.bsdf.combine(&k) * c;
+            }
         }
         // BSDF sampling.
         let u_lobe = sampler.next_1d();
@@ -184,6 +188,9 @@ pub fn radiance(
         let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
             break;
         };
+        if at_limit && !crosses_pane(&bs) {
+            break;
+        }
         // MIS state: panes multiply the density of the last non-delta vertex.
         prev = match (crosses_pane(&bs), prev) {
             (true, Prev::Vertex { p, pdf }) => Prev::Vertex {
@@ -263,7 +270,9 @@ pub fn camera_sample(
     if want_x {
         sh.bsdf = sh.bsdf.with_lobe_floor(s.lobe_floor);
     }
-    if !sh.absorbing && s.max_depth > 1 {
+    // With max depth 1 the camera still sees through panes (a crossing is not a bounce).
+    let at_limit = s.max_depth <= 1;
+    if !sh.absorbing && !(at_limit && !sh.can_cross(wo)) {
         let (mut e, mut s1, mut s2, mut q) = (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
         let mut add = |k: &Kernels, c: Vec3| {
             e += k.diffuse * c;
@@ -271,13 +280,18 @@ pub fn camera_sample(
             s2 += k.s2 * c;
             q += k.q * c;
         };
-        if let Some((k, c)) = direct(world, &sh, wo, sampler) {
-            add(&k, c);
+        if !at_limit {
+            if let Some((k, c)) = direct(world, &sh, wo, sampler) {
+                add(&k, c);
+            }
         }
         let u_lobe = sampler.next_1d();
         let u = sampler.next_2d();
         sampler.next_1d();
-        if let Some((wi, bs)) = sh.sample(wo, u_lobe, u) {
+        let sampled = sh
+            .sample(wo, u_lobe, u)
+            .filter(|(_, bs)| !at_limit || crosses_pane(bs));
+        if let Some((wi, bs)) = sampled {
             let cross = crosses_pane(&bs);
             let (depth, prev) = match (cross, bs.delta) {
                 (true, _) => (1, Prev::Camera),

@@ -210,6 +210,12 @@ impl Shading {
         Some((wi, s))
     }
 
+    /// Can a path cross this surface by a smooth pane's straight-through transmission?
+    #[inline]
+    pub fn can_cross(&self, wo: Vec3) -> bool {
+        self.bsdf.transmission_probability(self.frame.to_local(wo)) > 0.0
+    }
+
     /// |cos| between a world direction and the shading normal.
     #[inline]
     pub fn abs_cos(&self, wi: Vec3) -> f32 {
