@@ -161,7 +161,9 @@ pub fn radiance(
             l += beta
                 * match prev {
                     Prev::Camera | Prev::Delta => world.lights.escaped_radiance(ray.dir),
-                    Prev::Vertex { pdf, .. } => world.lights.escaped_radiance_mis(ray.dir, pdf),
+                    Prev::Vertex { pdf, .. } => {
+                        world.lights.escaped_radiance_mis(ray.dir, Some(pdf))
+                    }
                 };
             break;
         };

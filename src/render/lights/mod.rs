@@ -218,32 +218,27 @@ impl LightSet {
 
     /// Radiance of the distant lights (environment plus sun disks) along an escaping ray.
     pub fn escaped_radiance(&self, dir: Vec3) -> Vec3 {
-        let mut l = self.env.as_ref().map_or(Vec3::ZERO, |e| e.radiance(dir));
-        for &i in &self.sun_indices {
-            if let LightKind::Sun {
-                direction,
-                cos_max,
-                radiance,
-            } = self.kinds[i as usize]
-            {
-                if dir.dot(direction) >= cos_max {
-                    l += radiance;
-                }
-            }
-        }
-        l
+        self.escaped_radiance_mis(dir, None)
     }
 
-    /// Radiance along an escaping ray with each distant light's MIS weight against a BSDF
-    /// density `bsdf_pdf` (power heuristic).
-    pub fn escaped_radiance_mis(&self, dir: Vec3, bsdf_pdf: f32) -> Vec3 {
+    /// Radiance along an escaping ray; with `bsdf_pdf`, each distant light's term carries its
+    /// MIS weight against that BSDF density (power heuristic), without it weight 1.
+    pub fn escaped_radiance_mis(&self, dir: Vec3, bsdf_pdf: Option<f32>) -> Vec3 {
         let Some(sel) = &self.select else {
             return Vec3::ZERO;
         };
+        let weight = |light: u32, pdf: f32| match bsdf_pdf {
+            Some(b) => power_heuristic(b, sel.pmf[light as usize] * pdf),
+            None => 1.0,
+        };
         let mut l = Vec3::ZERO;
         if let (Some(e), Some(i)) = (&self.env, self.env_index) {
-            let pl = sel.pmf[i as usize] * e.pdf(dir);
-            l += e.radiance(dir) * power_heuristic(bsdf_pdf, pl);
+            let w = if bsdf_pdf.is_some() {
+                weight(i, e.pdf(dir))
+            } else {
+                1.0
+            };
+            l += e.radiance(dir) * w;
         }
         for &i in &self.sun_indices {
             if let LightKind::Sun {
@@ -253,8 +248,7 @@ impl LightSet {
             } = self.kinds[i as usize]
             {
                 if dir.dot(direction) >= cos_max {
-                    let pl = sel.pmf[i as usize] * warp::uniform_cone_pdf(cos_max);
-                    l += radiance * power_heuristic(bsdf_pdf, pl);
+                    l += radiance * weight(i, warp::uniform_cone_pdf(cos_max));
                 }
             }
         }
