@@ -6,8 +6,8 @@
 
 mod support;
 
+use epbr::channels::off;
 use epbr::render::RenderSettings;
-use epbr::render::buffers::off;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use support::*;
@@ -234,7 +234,7 @@ fn material_buffers_follow_gltf_textures() {
                 assert!(
                     (got - e).abs() < 1e-4,
                     "pixel ({x}, {y}) texel {k}: channel {} = {got}, texture says {e}",
-                    epbr::render::buffers::CHANNELS[*o]
+                    epbr::channels::CHANNELS[*o]
                 );
             }
             metal_texels += (mt > 0.5) as usize;

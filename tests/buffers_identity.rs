@@ -272,7 +272,7 @@ fn identity_pixel_centre_cornell_box_every_pixel() {
     let lit = film
         .pixels
         .iter()
-        .filter(|p| p.x_mean()[epbr::render::buffers::off::E + 1] > 0.01)
+        .filter(|p| p.x_mean()[epbr::channels::off::E + 1] > 0.01)
         .count();
     assert!(lit > n / 2, "only {lit} pixels with E > 0.01");
 }

@@ -4,8 +4,8 @@
 
 mod support;
 
+use epbr::channels::{NX, off};
 use epbr::render::RenderSettings;
-use epbr::render::buffers::{NX, off};
 use epbr::render::camera::RayGen;
 use epbr::render::film::Film;
 use epbr::scene::{Material, Scene};

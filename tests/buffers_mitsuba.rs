@@ -4,9 +4,9 @@
 
 mod support;
 
+use epbr::channels::off;
 use epbr::output::exr_io::{ExrImage, read_exr};
 use epbr::render::RenderSettings;
-use epbr::render::buffers::off;
 use epbr::render::film::Film;
 use std::path::Path;
 use std::sync::OnceLock;

@@ -155,10 +155,10 @@ fn cornell_box_outputs_have_every_channel_previews_and_metadata() {
 
     // The identity, read back from the two files (pixel-centre mode, float32 storage).
     let beauty = read_exr(&out.join("beauty.exr")).expect("read beauty.exr");
-    let mut rec = [0.0f32; epbr::render::buffers::NX];
+    let mut rec = [0.0f32; epbr::channels::NX];
     let mut worst = 0.0f64;
     for i in 0..(w * h) as usize {
-        for (k, name) in epbr::render::buffers::CHANNELS.iter().enumerate() {
+        for (k, name) in epbr::channels::CHANNELS.iter().enumerate() {
             rec[k] = get(name)[i];
         }
         let rhs = identity_rhs(&rec);

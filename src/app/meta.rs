@@ -1,8 +1,8 @@
 //! The metadata JSON written beside every view: settings, camera model, conventions,
 //! channel list, timings and counts. Everything a dataset user needs to interpret the EXRs.
 
+use crate::channels;
 use crate::render::RenderSettings;
-use crate::render::buffers::CHANNELS;
 use crate::render::camera::RayGen;
 use crate::render::film::Film;
 use crate::scene::Scene;
@@ -26,16 +26,7 @@ pub fn view_meta(
     let rays = RayGen::new(cam, s.width, s.height);
     let m = cam.world_from_camera;
     let rows: Vec<[f32; 4]> = (0..4).map(|r| m.row(r).to_array()).collect();
-    let mut channels: Vec<&str> = CHANNELS.to_vec();
-    channels.extend([
-        "alpha.A",
-        "var.R",
-        "var.G",
-        "var.B",
-        "spp.Y",
-        "object_id.I",
-        "material_id.I",
-    ]);
+    let channels: Vec<&str> = channels::x_exr_channels().collect();
     json!({
         "renderer": { "name": "epbr", "version": VERSION },
         "complete": complete,

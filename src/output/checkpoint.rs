@@ -3,7 +3,7 @@
 //! (seed, pixel, sample index, dimension), a resumed render equals an uninterrupted one.
 
 use super::{OutputError, write_bytes_atomic};
-use crate::render::buffers::NX;
+use crate::channels::NX;
 use crate::render::film::{Film, PixelAccum};
 use std::path::Path;
 

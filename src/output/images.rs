@@ -1,6 +1,6 @@
 //! The film turned into named float channels (what the EXRs and previews hold).
 
-use crate::render::buffers::{CHANNELS, NX};
+use crate::channels::{CHANNELS, IDS, NX, STATS};
 use crate::render::film::Film;
 
 /// One image channel.
@@ -43,24 +43,25 @@ pub fn x_channels(film: &Film) -> Vec<Channel> {
         .enumerate()
         .map(|(i, n)| Channel::f32(n, records.iter().map(|r| r[i]).collect()))
         .collect();
+    let [alpha, var_r, var_g, var_b, spp] = STATS;
     out.push(Channel::f32(
-        "alpha.A",
+        alpha,
         film.pixels.iter().map(|p| p.alpha()).collect(),
     ));
     let vars: Vec<[f32; 3]> = film.pixels.iter().map(|p| p.var_of_mean()).collect();
-    for (c, n) in ["var.R", "var.G", "var.B"].iter().enumerate() {
+    for (c, n) in [var_r, var_g, var_b].iter().enumerate() {
         out.push(Channel::f32(n, vars.iter().map(|v| v[c]).collect()));
     }
     out.push(Channel::f32(
-        "spp.Y",
+        spp,
         film.pixels.iter().map(|p| p.n as f32).collect(),
     ));
     out.push(Channel {
-        name: "object_id.I".into(),
+        name: IDS[0].into(),
         data: ChannelData::U32(film.object_id.clone()),
     });
     out.push(Channel {
-        name: "material_id.I".into(),
+        name: IDS[1].into(),
         data: ChannelData::U32(film.material_id.clone()),
     });
     out

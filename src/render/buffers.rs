@@ -1,37 +1,8 @@
-//! The intrinsic buffers X of one camera sample, and the channel table that names them.
-//! Channel names, order and meaning follow docs/intrinsic-buffers.md.
+//! The intrinsic buffers X of one camera sample, in the record order of `crate::channels`.
 
 use glam::Vec3;
 
-/// Number of floats in one sample's surface record.
-pub const NX: usize = 34;
-
-/// EXR channel names of the surface record, in record order.
-pub const CHANNELS: [&str; NX] = [
-    "N.X", "N.Y", "N.Z", "Nw.X", "Nw.Y", "Nw.Z", "D.Z", "dist.Z", "A.R", "A.G", "A.B", "R.Y",
-    "M.Y", "T.Y", "ior.Y", "ks.Y", "Le.R", "Le.G", "Le.B", "E.R", "E.G", "E.B", "S1.R", "S1.G",
-    "S1.B", "S2.R", "S2.G", "S2.B", "Q.R", "Q.G", "Q.B", "B.R", "B.G", "B.B",
-];
-
-/// Offsets of the named groups inside the record.
-pub mod off {
-    pub const N: usize = 0;
-    pub const NW: usize = 3;
-    pub const D: usize = 6;
-    pub const DIST: usize = 7;
-    pub const A: usize = 8;
-    pub const R: usize = 11;
-    pub const M: usize = 12;
-    pub const T: usize = 13;
-    pub const IOR: usize = 14;
-    pub const KS: usize = 15;
-    pub const LE: usize = 16;
-    pub const E: usize = 19;
-    pub const S1: usize = 22;
-    pub const S2: usize = 25;
-    pub const Q: usize = 28;
-    pub const B: usize = 31;
-}
+use crate::channels::{NX, off};
 
 /// The first-hit record of one camera sample.
 #[derive(Clone, Copy, Debug, Default)]

@@ -5,7 +5,8 @@
 //! that did; a pixel no sample hit takes the miss values (D = +inf, Le = the environment,
 //! everything else 0). Non-finite samples are dropped from every buffer at once.
 
-use crate::render::buffers::{NX, SampleRecord, off};
+use crate::channels::{NX, off};
+use crate::render::buffers::SampleRecord;
 
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]

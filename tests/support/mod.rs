@@ -200,8 +200,8 @@ pub fn cornell_box() -> Scene {
 /// The right-hand side of the identity from a pixel's normalised buffers, in f64:
 /// `Le + (1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q`, `F0 = lerp(((ior-1)/(ior+1))^2, A, M)`,
 /// with every factor read from the buffers (nothing from the scene), as a compositor would.
-pub fn identity_rhs(x: &[f32; epbr::render::buffers::NX]) -> [f64; 3] {
-    use epbr::render::buffers::off;
+pub fn identity_rhs(x: &[f32; epbr::channels::NX]) -> [f64; 3] {
+    use epbr::channels::off;
     let g = |o: usize| x[o] as f64;
     let (m, t, ior, ks) = (g(off::M), g(off::T), g(off::IOR), g(off::KS));
     let f0_eta = ((ior - 1.0) / (ior + 1.0)).powi(2);
