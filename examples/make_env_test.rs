@@ -4,8 +4,8 @@
 //! +X red, -X cyan, +Y green, -Y magenta, +Z blue, -Z yellow.
 //! Run: `cargo run --example make_env_test`.
 
-use epbr::output::exr_io::write_exr;
-use epbr::output::images::Channel;
+use epbr::imageio::Channel;
+use epbr::imageio::exr::write_exr;
 use epbr::scene::Environment;
 use glam::Vec3;
 

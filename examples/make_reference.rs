@@ -5,9 +5,9 @@
 //! renders against it. Run: `cargo run --release --example make_reference`.
 
 use epbr::accel::Backend;
+use epbr::imageio::Channel;
+use epbr::imageio::exr::write_exr;
 use epbr::math::sampler::SamplerKind;
-use epbr::output::exr_io::write_exr;
-use epbr::output::images::Channel;
 use epbr::render::camera::RayGen;
 use epbr::render::film::Film;
 use epbr::render::world::World;

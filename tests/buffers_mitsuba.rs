@@ -5,7 +5,7 @@
 mod support;
 
 use epbr::channels::off;
-use epbr::output::exr_io::{ExrImage, read_exr};
+use epbr::imageio::exr::{ExrImage, read_exr};
 use epbr::render::RenderSettings;
 use epbr::render::film::Film;
 use std::path::Path;

@@ -6,7 +6,7 @@
 mod support;
 
 use epbr::app::render_job::{RenderJob, run_render};
-use epbr::output::exr_io::read_exr;
+use epbr::imageio::exr::read_exr;
 use std::path::{Path, PathBuf};
 use support::*;
 

@@ -6,8 +6,8 @@
 //! 1.15x that at equal spp, and every channel mean within 0.5 % of the reference's.
 
 use epbr::accel::Backend;
+use epbr::imageio::exr::read_exr;
 use epbr::math::sampler::SamplerKind;
-use epbr::output::exr_io::read_exr;
 use epbr::render::camera::RayGen;
 use epbr::render::film::Film;
 use epbr::render::world::World;

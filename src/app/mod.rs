@@ -15,7 +15,7 @@ pub enum JobError {
     #[error(transparent)]
     Load(#[from] crate::loader::LoadError),
     #[error(transparent)]
-    Output(#[from] crate::output::OutputError),
+    Output(#[from] crate::imageio::OutputError),
     #[error("{0}")]
     Invalid(String),
     #[error("interrupted; the progress so far is saved in {0} (continue with --resume)")]

@@ -3,7 +3,8 @@
 use super::JobError;
 use super::meta::view_meta;
 use crate::accel::Backend;
-use crate::output::{checkpoint, exr_io, images, preview, write_bytes_atomic};
+use crate::imageio::{exr, preview, write_bytes_atomic};
+use crate::output::{checkpoint, images};
 use crate::render::camera::RayGen;
 use crate::render::film::Film;
 use crate::render::world::World;
@@ -190,7 +191,7 @@ fn render_view(
     load_seconds: f64,
 ) -> Result<RenderOutcome, JobError> {
     let cam = &scene.cameras[ci];
-    std::fs::create_dir_all(dir).map_err(|e| crate::output::OutputError::Io {
+    std::fs::create_dir_all(dir).map_err(|e| crate::imageio::OutputError::Io {
         path: dir.to_path_buf(),
         source: e,
     })?;
@@ -329,11 +330,11 @@ fn write_outputs(
 ) -> Result<f64, JobError> {
     let (w, h) = (film.width, film.height);
     let beauty = images::beauty_channels(film);
-    exr_io::write_exr(&dir.join("beauty.exr"), w, h, &beauty)?;
+    exr::write_exr(&dir.join("beauty.exr"), w, h, &beauty)?;
     preview::write_beauty_png(&dir.join("beauty.png"), w, h, &beauty)?;
     if settings.want_x {
         let x = images::x_channels(film);
-        exr_io::write_exr(&dir.join("x.exr"), w, h, &x)?;
+        exr::write_exr(&dir.join("x.exr"), w, h, &x)?;
         preview::write_x_pngs(&dir.join("x"), w, h, &x)?;
     }
     let samples = (film.spp_done - start_spp) as f64 * film.pixels.len() as f64;

@@ -2,8 +2,8 @@
 //! them. `--resume` continues from it; because every random number is a function of
 //! (seed, pixel, sample index, dimension), a resumed render equals an uninterrupted one.
 
-use super::{OutputError, write_bytes_atomic};
 use crate::channels::NX;
+use crate::imageio::{OutputError, write_bytes_atomic};
 use crate::render::film::{Film, PixelAccum};
 use std::path::Path;
 

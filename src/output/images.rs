@@ -1,29 +1,8 @@
 //! The film turned into named float channels (what the EXRs and previews hold).
 
 use crate::channels::{CHANNELS, IDS, NX, STATS};
+use crate::imageio::{Channel, ChannelData};
 use crate::render::film::Film;
-
-/// One image channel.
-#[derive(Clone, Debug)]
-pub enum ChannelData {
-    F32(Vec<f32>),
-    U32(Vec<u32>),
-}
-
-#[derive(Clone, Debug)]
-pub struct Channel {
-    pub name: String,
-    pub data: ChannelData,
-}
-
-impl Channel {
-    pub fn f32(name: &str, data: Vec<f32>) -> Self {
-        Channel {
-            name: name.to_string(),
-            data: ChannelData::F32(data),
-        }
-    }
-}
 
 /// The beauty image as R, G, B channels.
 pub fn beauty_channels(film: &Film) -> Vec<Channel> {
@@ -65,15 +44,4 @@ pub fn x_channels(film: &Film) -> Vec<Channel> {
         data: ChannelData::U32(film.material_id.clone()),
     });
     out
-}
-
-/// Find a float channel by name.
-pub fn find<'a>(channels: &'a [Channel], name: &str) -> Option<&'a [f32]> {
-    channels
-        .iter()
-        .find(|c| c.name == name)
-        .and_then(|c| match &c.data {
-            ChannelData::F32(v) => Some(v.as_slice()),
-            ChannelData::U32(_) => None,
-        })
 }

@@ -2,7 +2,7 @@
 //! to [0, 1] and sRGB-encoded, with no exposure change, so a preview pixel is exactly the
 //! display value of the HDR pixel where it is below 1.
 
-use super::images::{Channel, find};
+use super::{Channel, find};
 use super::{OutputError, write_atomic};
 use crate::math::color::linear_to_srgb;
 use std::path::Path;

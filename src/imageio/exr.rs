@@ -1,7 +1,7 @@
 //! Scanline EXR writing and reading (some tools reject tiled EXRs, so we write scanlines,
 //! ZIP-compressed, float32, one unnamed layer).
 
-use super::images::{Channel, ChannelData};
+use super::{Channel, ChannelData};
 use super::{OutputError, write_atomic};
 use exr::prelude::*;
 use std::path::Path;
