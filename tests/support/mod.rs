@@ -1,6 +1,8 @@
 //! Scenes built in code for the integrator tests, and a helper that renders them through
-//! the library.
+//! the library; `tools` locates the external tools (venv Python, oiiotool, Chromium).
 #![allow(dead_code)]
+
+pub mod tools;
 
 use epbr::accel::Backend;
 use epbr::render::camera::RayGen;
