@@ -1,5 +1,6 @@
 //! The channel table of `x.exr`: every intrinsic buffer's EXR channel names, in the order of
-//! the renderer's per-sample surface record, plus the per-pixel statistics and id channels.
+//! the renderer's per-sample record (surface buffers, then the sums of the per-lobe layers),
+//! plus the emission layer, the per-pixel statistics and id channels.
 //!
 //! It sits below everything that reads or writes the buffers: the renderer fills records in
 //! this order, the output layer names EXR channels from it, and the compositor (which needs
@@ -8,15 +9,29 @@
 //!
 //! Depends on nothing.
 
-/// Number of floats in one sample's surface record.
-pub const NX: usize = 34;
+/// Number of floats in one sample's record: the surface buffers (`..off::LD`) and the sums
+/// of the per-lobe layers (`off::LD..`).
+pub const NX: usize = 47;
 
-/// EXR channel names of the surface record, in record order.
+/// Surface buffers `..N_SURFACE` of the record are averaged over the samples that hit
+/// geometry (coverage-normalised); the layer sums `N_SURFACE..NX` over all samples (a miss
+/// adds 0 to them).
+pub const N_SURFACE: usize = 38;
+
+/// EXR channel names of the record, in record order.
 pub const CHANNELS: [&str; NX] = [
     "N.X", "N.Y", "N.Z", "Nw.X", "Nw.Y", "Nw.Z", "D.Z", "dist.Z", "A.R", "A.G", "A.B", "R.Y",
     "M.Y", "T.Y", "ior.Y", "ks.Y", "Le.R", "Le.G", "Le.B", "E.R", "E.G", "E.B", "S1.R", "S1.G",
-    "S1.B", "S2.R", "S2.G", "S2.B", "Q.R", "Q.G", "Q.B", "B.R", "B.G", "B.B",
+    "S1.B", "S2.R", "S2.G", "S2.B", "Q.R", "Q.G", "Q.B", "B.R", "B.G", "B.B", "ksm.Y", "Lm.R",
+    "Lm.G", "Lm.B", "Ld.R", "Ld.G", "Ld.B", "Ls.R", "Ls.G", "Ls.B", "Lt.R", "Lt.G", "Lt.B",
 ];
+
+/// The directly seen emission layer: not in the record, formed from the sums of `Le` over the
+/// hits and of the environment over the misses, divided by all samples.
+pub const LEM: [&str; 3] = ["Lem.R", "Lem.G", "Lem.B"];
+
+/// Record channels written only when asked (`epbr render --x-extra mirror`).
+pub const MIRROR: [&str; 3] = ["Lm.R", "Lm.G", "Lm.B"];
 
 /// Per-pixel statistics written after the surface record.
 pub const STATS: [&str; 5] = ["alpha.A", "var.R", "var.G", "var.B", "spp.Y"];
@@ -24,16 +39,18 @@ pub const STATS: [&str; 5] = ["alpha.A", "var.R", "var.G", "var.B", "spp.Y"];
 /// Integer (u32) id channels: of the pixel centre's first hit, 0 = nothing.
 pub const IDS: [&str; 2] = ["object_id.I", "material_id.I"];
 
-/// Every channel of `x.exr`, in the order the renderer writes them.
-pub fn x_exr_channels() -> impl Iterator<Item = &'static str> {
+/// Every channel of `x.exr`, in the order the renderer writes them; `Lm` only with `mirror`.
+pub fn x_exr_channels(mirror: bool) -> impl Iterator<Item = &'static str> {
     CHANNELS
         .iter()
+        .filter(move |c| mirror || !MIRROR.contains(c))
+        .chain(LEM.iter())
         .chain(STATS.iter())
         .chain(IDS.iter())
         .copied()
 }
 
-/// Offsets of the named groups inside the surface record.
+/// Offsets of the named groups inside the record.
 pub mod off {
     pub const N: usize = 0;
     pub const NW: usize = 3;
@@ -51,6 +68,12 @@ pub mod off {
     pub const S2: usize = 25;
     pub const Q: usize = 28;
     pub const B: usize = 31;
+    pub const KSM: usize = 34;
+    pub const LM: usize = 35;
+    /// The layer sums (normalised by all samples).
+    pub const LD: usize = 38;
+    pub const LS: usize = 41;
+    pub const LT: usize = 44;
 }
 
 #[cfg(test)]
@@ -78,8 +101,31 @@ mod tests {
             (off::S2, "S2"),
             (off::Q, "Q"),
             (off::B, "B"),
+            (off::KSM, "ksm"),
+            (off::LM, "Lm"),
+            (off::LD, "Ld"),
+            (off::LS, "Ls"),
+            (off::LT, "Lt"),
         ] {
             assert_eq!(first(o), g);
         }
+        assert_eq!(off::LD, N_SURFACE);
+        assert_eq!(
+            off::LM,
+            CHANNELS.iter().position(|c| *c == MIRROR[0]).unwrap()
+        );
+    }
+
+    #[test]
+    fn mirror_channels_only_when_asked() {
+        let without: Vec<_> = x_exr_channels(false).collect();
+        let with: Vec<_> = x_exr_channels(true).collect();
+        assert_eq!(with.len(), without.len() + 3);
+        assert!(
+            MIRROR
+                .iter()
+                .all(|c| with.contains(c) && !without.contains(c))
+        );
+        assert!(LEM.iter().all(|c| without.contains(c)));
     }
 }

@@ -4,7 +4,7 @@ use clap::{Parser, Subcommand};
 use epbr::accel::Backend;
 use epbr::app::{JobError, RenderJob, run_render};
 use epbr::math::sampler::SamplerKind;
-use epbr::render::Integrator;
+use epbr::render::{Integrator, XExtra};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -85,6 +85,11 @@ struct RenderArgs {
     /// No progress bar or warnings.
     #[arg(long, short)]
     quiet: bool,
+    /// Optional buffers, repeatable: `mirror` writes `Lm.R..B` into x.exr (the radiance
+    /// arriving at the first hit along the mirror direction: `epbr compose --oracle` needs
+    /// it; one more path per sample).
+    #[arg(long, value_enum)]
+    x_extra: Vec<XExtra>,
 }
 
 fn main() -> ExitCode {
@@ -109,6 +114,7 @@ fn main() -> ExitCode {
                 backend: a.accel,
                 checkpoint_seconds: a.checkpoint_seconds,
                 quiet: a.quiet,
+                x_extra: a.x_extra,
             };
             let _ = ctrlc_handler();
             match run_render(&job) {

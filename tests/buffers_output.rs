@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use support::*;
 
 /// Every channel the spec names for x.exr.
-const SPEC_CHANNELS: [&str; 41] = [
+const SPEC_CHANNELS: [&str; 54] = [
     "N.X",
     "N.Y",
     "N.Z",
@@ -31,6 +31,19 @@ const SPEC_CHANNELS: [&str; 41] = [
     "T.Y",
     "ior.Y",
     "ks.Y",
+    "ksm.Y",
+    "Lem.R",
+    "Lem.G",
+    "Lem.B",
+    "Ld.R",
+    "Ld.G",
+    "Ld.B",
+    "Ls.R",
+    "Ls.G",
+    "Ls.B",
+    "Lt.R",
+    "Lt.G",
+    "Lt.B",
     "Le.R",
     "Le.G",
     "Le.B",
@@ -56,8 +69,9 @@ const SPEC_CHANNELS: [&str; 41] = [
 ];
 
 /// Previews the renderer writes into DIR/x/.
-const PREVIEWS: [&str; 15] = [
-    "A", "Le", "E", "S1", "S2", "Q", "B", "N", "Nw", "R", "M", "T", "ks", "alpha", "D",
+const PREVIEWS: [&str; 20] = [
+    "A", "Le", "E", "S1", "S2", "Q", "B", "N", "Nw", "R", "M", "T", "ks", "alpha", "D", "Lem",
+    "Ld", "Ls", "Lt", "ksm",
 ];
 
 fn temp_dir(tag: &str) -> PathBuf {
@@ -159,7 +173,8 @@ fn cornell_box_outputs_have_every_channel_previews_and_metadata() {
     let mut worst = 0.0f64;
     for i in 0..(w * h) as usize {
         for (k, name) in epbr::channels::CHANNELS.iter().enumerate() {
-            rec[k] = get(name)[i];
+            // (Lm is written only with --x-extra mirror.)
+            rec[k] = x.channel(name).map_or(0.0, |v| v[i]);
         }
         let rhs = identity_rhs(&rec);
         for (c, ch) in ["R", "G", "B"].iter().enumerate() {

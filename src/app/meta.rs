@@ -26,7 +26,19 @@ pub fn view_meta(
     let rays = RayGen::new(cam, s.width, s.height);
     let m = cam.world_from_camera;
     let rows: Vec<[f32; 4]> = (0..4).map(|r| m.row(r).to_array()).collect();
-    let channels: Vec<&str> = channels::x_exr_channels().collect();
+    let channels: Vec<&str> = channels::x_exr_channels(s.want_mirror()).collect();
+    let materials: Vec<Value> = scene
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(i, m)| json!({ "id": i + 1, "name": m.name }))
+        .collect();
+    let objects: Vec<Value> = scene
+        .meshes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| json!({ "id": i + 1, "name": m.name, "material_id": m.material + 1 }))
+        .collect();
     json!({
         "renderer": { "name": "epbr", "version": VERSION },
         "complete": complete,
@@ -51,11 +63,16 @@ pub fn view_meta(
             "ks": "ks.Y is the effective specular weight lerp(k_s, 1, M) that multiplies the specular lobe (k_s itself on dielectrics, 1 on metals)",
             "sampler": "Owen-scrambled Sobol pairs by default: var.* is the i.i.d. estimate s^2/n, which over-estimates the error of a QMC mean (conservative)",
             "surface_buffers": "averaged over the samples that hit geometry (alpha = fraction that did); miss values: D = dist = +inf, Le = environment, others 0",
-            "ids": "object_id = mesh index + 1, material_id = material index + 1, of the pixel centre's first hit; 0 = nothing",
+            "ids": "object_id = mesh index + 1, material_id = material index + 1, of the pixel centre's first hit; 0 = nothing; names in `objects` and `materials`",
+            "ksm": "ksm.Y is the material's own k_s, before lerp(k_s, 1, M); an edit of M recomputes ks = lerp(ksm, 1, M)",
+            "layers": "Lem, Ld, Ls, Lt: each sample's directly seen emission (the environment on misses), diffuse, specular and transmitted radiance toward the camera, averaged over all samples like the beauty, so beauty = Lem + Ld + Ls + Lt on every pixel (Le is the coverage-normalised surface buffer)",
+            "Lm": "only with --x-extra mirror: radiance arriving at the first hit along the mirror direction of the camera ray about the shading normal, traced with the render's depth limit; a surface buffer (averaged over the hits); 0 on misses, at back faces of one-sided materials, where the mirror direction is below the geometric surface, and with max_depth 1",
             "var": "variance of the pixel's mean beauty estimate",
             "preview_tonemap": "PNG previews: linear values clamped to [0,1], sRGB-encoded, no exposure change; normals as n*0.5+0.5; depth normalised to its finite range",
             "biased": false,
         },
+        "materials": materials,
+        "objects": objects,
         "channels": { "beauty.exr": ["R", "G", "B"], "x.exr": if s.want_x { channels } else { vec![] } },
         "spp_done": film.spp_done,
         "dropped_nonfinite_samples": film.dropped(),

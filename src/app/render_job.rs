@@ -17,8 +17,8 @@ use std::time::{Duration, Instant};
 /// Largest image side accepted.
 pub const MAX_SIDE: u32 = 32768;
 /// Largest film accepted: the f64 accumulators of every pixel must fit in this many bytes
-/// (12 GiB: an 8K UHD frame, 7680 x 4320, fits).
-pub const MAX_FILM_BYTES: u64 = 12 << 30;
+/// (16 GiB: an 8K UHD frame, 7680 x 4320, fits).
+pub const MAX_FILM_BYTES: u64 = 16 << 30;
 /// Largest pixel count, from [`MAX_FILM_BYTES`].
 pub const MAX_PIXELS: u64 =
     MAX_FILM_BYTES / std::mem::size_of::<crate::render::film::PixelAccum>() as u64;
@@ -48,6 +48,8 @@ pub struct RenderJob {
     /// Seconds between checkpoints (and intermediate outputs).
     pub checkpoint_seconds: f64,
     pub quiet: bool,
+    /// Optional buffers (`--x-extra mirror`).
+    pub x_extra: Vec<crate::render::XExtra>,
 }
 
 /// What a finished job did, per view.
@@ -80,6 +82,7 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         accel: job.backend,
         pixel_center: job.pixel_center,
         want_x: !job.no_x && job.integrator == Integrator::Path,
+        x_extra: job.x_extra.clone(),
         ..d
     };
     if settings.width == 0
@@ -89,7 +92,7 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         || settings.width as u64 * settings.height as u64 > MAX_PIXELS
     {
         return Err(JobError::Invalid(format!(
-            "resolution {}x{} is out of range (each side 1..={MAX_SIDE}, at most {MAX_PIXELS} pixels, whose accumulators take 12 GiB)",
+            "resolution {}x{} is out of range (each side 1..={MAX_SIDE}, at most {MAX_PIXELS} pixels, whose accumulators take 16 GiB)",
             settings.width, settings.height
         )));
     }
@@ -196,7 +199,7 @@ fn render_view(
         source: e,
     })?;
     let rays = RayGen::new(cam, settings.width, settings.height);
-    let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth } }).to_string();
+    let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth, "x_extra": settings.x_extra } }).to_string();
     let ckpt = dir.join("checkpoint.bin");
     if job.resume && !ckpt.is_file() {
         if let Some(done) = finished_view(dir, scene, cam, settings) {
@@ -333,7 +336,7 @@ fn write_outputs(
     exr::write_exr(&dir.join("beauty.exr"), w, h, &beauty)?;
     preview::write_beauty_png(&dir.join("beauty.png"), w, h, &beauty)?;
     if settings.want_x {
-        let x = images::x_channels(film);
+        let x = images::x_channels(film, settings.want_mirror());
         exr::write_exr(&dir.join("x.exr"), w, h, &x)?;
         preview::write_x_pngs(&dir.join("x"), w, h, &x)?;
     }

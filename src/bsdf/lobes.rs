@@ -38,12 +38,28 @@ pub fn lobe_weights(p: &BsdfParams) -> LobeWeights {
 }
 
 impl LobeWeights {
-    /// `f` (or `f cos / pdf`) from kernels (or kernel weights).
+    /// `f` (or `f cos / pdf`) from kernels (or kernel weights): the sum of [`Self::split`].
     #[inline]
     pub fn combine(&self, k: &Kernels) -> Vec3 {
-        self.diffuse * k.diffuse
-            + self.specular * (self.f0 * k.s1 + Vec3::splat(k.s2))
-            + self.transmission * (Vec3::ONE - self.f0) * k.q
+        let [d, s, t] = self.split(
+            Vec3::splat(k.diffuse),
+            Vec3::splat(k.s1),
+            Vec3::splat(k.s2),
+            Vec3::splat(k.q),
+        );
+        d + s + t
+    }
+
+    /// The three lobe terms `[(1-t)(1-m) a e, k_s (F0 s1 + s2), t (1 - F0) q]` for kernels
+    /// (or their integrals, the buffers E, S1, S2, Q) given per colour channel: the diffuse,
+    /// specular and transmitted layers of an image.
+    #[inline]
+    pub fn split(&self, e: Vec3, s1: Vec3, s2: Vec3, q: Vec3) -> [Vec3; 3] {
+        [
+            self.diffuse * e,
+            self.specular * (self.f0 * s1 + s2),
+            self.transmission * (Vec3::ONE - self.f0) * q,
+        ]
     }
 }
 

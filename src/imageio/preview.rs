@@ -92,14 +92,16 @@ pub fn write_beauty_png(
     preview(path, width, height, beauty, &["R", "G", "B"], Map::Srgb)
 }
 
-/// One PNG per intrinsic buffer, into folder `dir`.
+/// One PNG per intrinsic buffer present in `x`, into folder `dir`.
 pub fn write_x_pngs(dir: &Path, width: u32, height: u32, x: &[Channel]) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(|e| OutputError::Io {
         path: dir.to_path_buf(),
         source: e,
     })?;
     let rgb = |p: &str| [format!("{p}.R"), format!("{p}.G"), format!("{p}.B")];
-    for p in ["A", "Le", "E", "S1", "S2", "Q", "B"] {
+    for p in [
+        "A", "Le", "E", "S1", "S2", "Q", "B", "Lem", "Ld", "Ls", "Lt", "Lm",
+    ] {
         let n = rgb(p);
         let names: Vec<&str> = n.iter().map(|s| s.as_str()).collect();
         preview(
@@ -132,6 +134,7 @@ pub fn write_x_pngs(dir: &Path, width: u32, height: u32, x: &[Channel]) -> Resul
         ("M", "M.Y"),
         ("T", "T.Y"),
         ("ks", "ks.Y"),
+        ("ksm", "ksm.Y"),
         ("alpha", "alpha.A"),
     ] {
         preview(

@@ -7,7 +7,10 @@ use crate::imageio::{OutputError, write_bytes_atomic};
 use crate::render::film::{Film, PixelAccum};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"EPBRCKP1";
+/// Format 2: the record gained ksm, Lm and the layer sums (47 floats).
+const MAGIC: &[u8; 8] = b"EPBRCKP2";
+/// Checkpoints of earlier formats start with this.
+const MAGIC_PREFIX: &[u8; 7] = b"EPBRCKP";
 
 /// Bytes per pixel of a checkpoint: counts, beauty sums, miss Le, the buffer sums (only when
 /// the buffers are estimated; the fingerprint says whether they are) and the ids.
@@ -64,8 +67,13 @@ pub fn load(path: &Path, fingerprint: &str, with_x: bool) -> Result<Option<Film>
         source: e,
     })?;
     let mut r = Reader { b: &bytes, at: 0 };
-    if r.take(8).ok_or_else(|| bad("truncated"))? != MAGIC {
-        return Err(bad("not an epbr checkpoint"));
+    let magic = r.take(8).ok_or_else(|| bad("truncated"))?;
+    if magic != MAGIC {
+        return Err(bad(if magic.starts_with(MAGIC_PREFIX) {
+            "a checkpoint of an older epbr (another format); remove it or render without --resume"
+        } else {
+            "not an epbr checkpoint"
+        }));
     }
     let mut u = || r.u32().ok_or_else(|| bad("truncated"));
     let (width, height, spp_done, flen) = (u()?, u()?, u()?, u()?);

@@ -1,6 +1,6 @@
 //! The film turned into named float channels (what the EXRs and previews hold).
 
-use crate::channels::{CHANNELS, IDS, NX, STATS};
+use crate::channels::{CHANNELS, IDS, LEM, MIRROR, NX, STATS};
 use crate::imageio::{Channel, ChannelData};
 use crate::render::film::Film;
 
@@ -14,14 +14,20 @@ pub fn beauty_channels(film: &Film) -> Vec<Channel> {
         .collect()
 }
 
-/// Every intrinsic buffer plus the statistics channels and ids.
-pub fn x_channels(film: &Film) -> Vec<Channel> {
+/// Every intrinsic buffer (`Lm` only with `mirror`), the emission layer `Lem`, the
+/// statistics channels and ids.
+pub fn x_channels(film: &Film, mirror: bool) -> Vec<Channel> {
     let records: Vec<[f32; NX]> = film.pixels.iter().map(|p| p.x_mean()).collect();
     let mut out: Vec<Channel> = CHANNELS
         .iter()
         .enumerate()
+        .filter(|(_, n)| mirror || !MIRROR.contains(n))
         .map(|(i, n)| Channel::f32(n, records.iter().map(|r| r[i]).collect()))
         .collect();
+    let lem: Vec<[f32; 3]> = film.pixels.iter().map(|p| p.lem()).collect();
+    for (c, n) in LEM.iter().enumerate() {
+        out.push(Channel::f32(n, lem.iter().map(|v| v[c]).collect()));
+    }
     let [alpha, var_r, var_g, var_b, spp] = STATS;
     out.push(Channel::f32(
         alpha,

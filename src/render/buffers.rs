@@ -1,4 +1,5 @@
-//! The intrinsic buffers X of one camera sample, in the record order of `crate::channels`.
+//! The intrinsic buffers X of one camera sample, in the record order of `crate::channels`,
+//! and the per-lobe layers whose sum is the sample's beauty.
 
 use glam::Vec3;
 
@@ -23,6 +24,15 @@ pub struct XSample {
     pub s2: Vec3,
     pub q: Vec3,
     pub b: Vec3,
+    /// The material's own specular weight k_s (before `lerp(k_s, 1, m)`).
+    pub ksm: f32,
+    /// Radiance arriving along the mirror direction (only with `--x-extra mirror`).
+    pub lm: Vec3,
+    /// This sample's diffuse, specular and transmitted radiance toward the camera (its
+    /// emission is `le`): the beauty is `le + ld + ls + lt`.
+    pub ld: Vec3,
+    pub ls: Vec3,
+    pub lt: Vec3,
 }
 
 impl XSample {
@@ -38,6 +48,11 @@ impl XSample {
         put3(off::S2, self.s2);
         put3(off::Q, self.q);
         put3(off::B, self.b);
+        put3(off::LM, self.lm);
+        put3(off::LD, self.ld);
+        put3(off::LS, self.ls);
+        put3(off::LT, self.lt);
+        a[off::KSM] = self.ksm;
         a[off::D] = self.depth;
         a[off::DIST] = self.dist;
         a[off::R] = self.roughness;

@@ -3,9 +3,11 @@
 //!
 //! Surface buffers are averaged over the samples that hit geometry; `alpha` is the fraction
 //! that did; a pixel no sample hit takes the miss values (D = +inf, Le = the environment,
-//! everything else 0). Non-finite samples are dropped from every buffer at once.
+//! everything else 0). The per-lobe layers are averaged over all samples like the beauty (a
+//! miss adds the environment to `Lem` and nothing to the others). Non-finite samples are
+//! dropped from every buffer at once.
 
-use crate::channels::{NX, off};
+use crate::channels::{N_SURFACE, NX, off};
 use crate::render::buffers::SampleRecord;
 
 #[derive(Clone, Copy, Debug)]
@@ -85,20 +87,24 @@ impl PixelAccum {
         v
     }
 
-    /// The normalised surface record (see the module docs for misses).
+    /// The normalised record: surface buffers over the hits (see the module docs for
+    /// misses), the layers `Ld`, `Ls`, `Lt` over all samples.
     pub fn x_mean(&self) -> [f32; NX] {
         let mut out = [0.0f32; NX];
+        let n = self.n.max(1) as f64;
+        for i in N_SURFACE..NX {
+            out[i] = (self.x[i] / n) as f32;
+        }
         if self.hits == 0 {
             out[off::D] = f32::INFINITY;
             out[off::DIST] = f32::INFINITY;
-            let n = self.n.max(1) as f64;
             for c in 0..3 {
                 out[off::LE + c] = (self.miss_le[c] / n) as f32;
             }
             return out;
         }
         let h = self.hits as f64;
-        for (o, s) in out.iter_mut().zip(self.x.iter()) {
+        for (o, s) in out[..N_SURFACE].iter_mut().zip(self.x.iter()) {
             *o = (s / h) as f32;
         }
         for o in [off::N, off::NW] {
@@ -106,6 +112,13 @@ impl PixelAccum {
             out[o..o + 3].copy_from_slice(&v.to_array());
         }
         out
+    }
+
+    /// The directly seen emission layer `Lem`: emission of the hits plus the environment of
+    /// the misses, over all samples (so `mean = Lem + Ld + Ls + Lt`).
+    pub fn lem(&self) -> [f32; 3] {
+        let n = self.n.max(1) as f64;
+        std::array::from_fn(|c| ((self.x[off::LE + c] + self.miss_le[c]) / n) as f32)
     }
 
     pub fn alpha(&self) -> f32 {

@@ -68,6 +68,20 @@ pub struct RenderSettings {
     /// Debug: camera rays skip their first hit where it has T > 0 (renders what B estimates).
     #[serde(default)]
     pub camera_skips_transparent: bool,
+    /// Optional buffers estimated beside the standard ones (`--x-extra`).
+    #[serde(default)]
+    pub x_extra: Vec<XExtra>,
+}
+
+/// An optional intrinsic buffer, estimated only when asked (each costs extra paths).
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum XExtra {
+    /// `Lm.R..B`: the radiance arriving at the first hit along the mirror direction of the
+    /// camera ray (one more path per sample), the compositor's screen-space-reflection oracle.
+    Mirror,
 }
 
 impl Default for RenderSettings {
@@ -86,17 +100,24 @@ impl Default for RenderSettings {
             want_x: true,
             lobe_floor: 0.1,
             camera_skips_transparent: false,
+            x_extra: Vec::new(),
         }
     }
 }
 
 impl RenderSettings {
+    /// Is `Lm` estimated (and written)?
+    pub fn want_mirror(&self) -> bool {
+        self.want_x && self.x_extra.contains(&XExtra::Mirror)
+    }
+
     fn path_settings(&self) -> PathSettings {
         PathSettings {
             max_depth: self.max_depth.max(1),
             rr_depth: self.rr_depth,
             lobe_floor: self.lobe_floor,
             camera_skips_transparent: self.camera_skips_transparent,
+            mirror: self.want_mirror(),
         }
     }
 }

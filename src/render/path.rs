@@ -34,6 +34,8 @@ pub struct PathSettings {
     /// Debug mode: camera rays skip their first hit where it has T > 0 (and only there), so
     /// the image shows what the B buffer estimates.
     pub camera_skips_transparent: bool,
+    /// Estimate `Lm`, the radiance arriving at the first hit along the mirror direction.
+    pub mirror: bool,
 }
 
 /// What the path remembers of its last scattering event, for MIS.
@@ -216,8 +218,11 @@ pub fn radiance(
 }
 
 /// One camera sample: the beauty estimate and, when `want_x`, its first-hit buffers, from
-/// the same paths. The beauty is composed from the light buffers, so the identity
-/// `beauty = Le + (1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q` holds per sample.
+/// the same paths. The beauty is the sum of the sample's layers `Le + Ld + Ls + Lt`, and the
+/// layers are the lobe terms of the light buffers (`LobeWeights::split`), so both
+/// `beauty = Lem + Ld + Ls + Lt` and the identity
+/// `beauty = Le + (1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q` hold per sample.
+/// `b_sampler` drives the extra paths of the buffers: B, then Lm.
 pub fn camera_sample(
     world: &World,
     s: &PathSettings,
@@ -266,6 +271,7 @@ pub fn camera_sample(
         // The effective specular weight lerp(k_s, 1, m) that multiplies F0 S1 + S2 (what the
         // identity needs; equal to k_s for dielectrics, 1 for metals).
         ks: sh.bsdf.lobe_weights().specular,
+        ksm: p.specular,
         le: sh.le,
         ..XSample::default()
     };
@@ -319,8 +325,12 @@ pub fn camera_sample(
             );
             x.b = radiance(world, s, behind, hit.prim, 1, Prev::Camera, b_sampler);
         }
+        if want_x && s.mirror && !at_limit {
+            x.lm = mirror_radiance(world, s, &sh, wo, b_sampler);
+        }
     }
-    let beauty = x.le + compose(&sh, &x);
+    [x.ld, x.ls, x.lt] = sh.bsdf.lobe_weights().split(x.e, x.s1, x.s2, x.q);
+    let beauty = x.le + x.ld + x.ls + x.lt;
     SampleRecord {
         beauty,
         hit: true,
@@ -329,18 +339,22 @@ pub fn camera_sample(
     }
 }
 
-/// `(1-T)(1-M) A E + ks (F0 S1 + S2) + T (1-F0) Q`, through the BSDF's one weighting
-/// function (it is linear in the kernels, so it applies channel by channel).
-pub fn compose(sh: &Shading, x: &XSample) -> Vec3 {
-    let ch = |i: usize| Kernels {
-        diffuse: x.e[i],
-        s1: x.s1[i],
-        s2: x.s2[i],
-        q: x.q[i],
-    };
-    Vec3::new(
-        sh.bsdf.combine(&ch(0)).x,
-        sh.bsdf.combine(&ch(1)).y,
-        sh.bsdf.combine(&ch(2)).z,
-    )
+/// `Lm`: radiance arriving at the shading point along the mirror direction of `wo` about the
+/// shading normal, traced like the path a smooth mirror there would continue (segment 2,
+/// lights found with weight 1). Zero where that direction falls below the geometric surface
+/// (a tilted shading normal), where the shading policy gives it no contribution.
+fn mirror_radiance(
+    world: &World,
+    s: &PathSettings,
+    sh: &Shading,
+    wo: Vec3,
+    sampler: &mut Sampler,
+) -> Vec3 {
+    let n = sh.frame.n;
+    let wr = (2.0 * wo.dot(n) * n - wo).normalize();
+    if !(wr.dot(sh.ng) > 0.0) {
+        return Vec3::ZERO;
+    }
+    let ray = Ray::new(sh.spawn(wr), wr, f32::INFINITY);
+    radiance(world, s, ray, sh.hit.prim, 2, Prev::Delta, sampler)
 }
