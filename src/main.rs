@@ -90,6 +90,12 @@ struct RenderArgs {
     /// it; one more path per sample).
     #[arg(long, value_enum)]
     x_extra: Vec<XExtra>,
+    /// Light the scene with an environment instead of its own: `constant:R,G,B` (uniform
+    /// radiance) or `FILE.exr[:ROTATION_DEG[:SCALE]]` (equirectangular, +Y up, centre column
+    /// looking down -Z, turned about +Y counter-clockwise seen from above, as the scene file's
+    /// `rotation_deg`). Useful for bare models that bring no light.
+    #[arg(long, value_name = "SPEC")]
+    env: Option<epbr::loader::env_arg::EnvSpec>,
 }
 
 fn main() -> ExitCode {
@@ -115,6 +121,7 @@ fn main() -> ExitCode {
                 checkpoint_seconds: a.checkpoint_seconds,
                 quiet: a.quiet,
                 x_extra: a.x_extra,
+                env: a.env,
             };
             let _ = ctrlc_handler();
             match run_render(&job) {

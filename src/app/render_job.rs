@@ -50,6 +50,8 @@ pub struct RenderJob {
     pub quiet: bool,
     /// Optional buffers (`--x-extra mirror`).
     pub x_extra: Vec<crate::render::XExtra>,
+    /// `--env`: light the scene with this environment instead of its own.
+    pub env: Option<crate::loader::env_arg::EnvSpec>,
 }
 
 /// What a finished job did, per view.
@@ -128,7 +130,13 @@ fn cameras_for(job: &RenderJob, scene: &Scene) -> Result<Vec<usize>, JobError> {
 /// Run a render job: every selected camera, each into its own folder.
 pub fn run_render(job: &RenderJob) -> Result<Vec<RenderOutcome>, JobError> {
     let t_load = Instant::now();
-    let scene = crate::loader::load_scene(&job.scene)?;
+    let mut scene = crate::loader::load_scene(&job.scene)?;
+    if let Some(env) = &job.env {
+        crate::loader::env_arg::apply(&mut scene, env)?;
+        scene
+            .warnings
+            .push(format!("environment from --env: {env:?}"));
+    }
     if !job.quiet {
         for w in &scene.warnings {
             eprintln!("warning: {w}");
@@ -199,7 +207,7 @@ fn render_view(
         source: e,
     })?;
     let rays = RayGen::new(cam, settings.width, settings.height);
-    let fingerprint = serde_json::json!({ "scene": scene.name, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth, "x_extra": settings.x_extra } }).to_string();
+    let fingerprint = serde_json::json!({ "scene": scene.name, "env": job.env, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth, "x_extra": settings.x_extra } }).to_string();
     let ckpt = dir.join("checkpoint.bin");
     if job.resume && !ckpt.is_file() {
         if let Some(done) = finished_view(dir, scene, cam, settings) {

@@ -45,8 +45,13 @@ pub enum LoadError {
     },
 
     /// A glTF extension listed in `extensionsRequired` that the loader does not implement.
-    #[error("{}: required glTF extension `{name}` is not supported", .file.display())]
-    UnsupportedExtension { file: PathBuf, name: String },
+    #[error("{}: required glTF extension `{name}` is not supported: {hint}", .file.display())]
+    UnsupportedExtension {
+        file: PathBuf,
+        name: String,
+        /// How to convert the file into one epbr reads.
+        hint: String,
+    },
 
     /// The scene loaded but holds nothing a camera could see.
     #[error("{}: nothing to render: {reason}", .file.display())]

@@ -33,6 +33,10 @@ pub struct Pixels {
 }
 
 const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+/// `«KTX 20»\r\n\x1a\n`: a KTX2 (Basis Universal) texture, which is not decoded.
+const KTX2_MAGIC: [u8; 12] = [
+    0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A,
+];
 
 /// Decode an image held in memory. `file` names it in errors (the image file, or the glTF
 /// that embeds it).
@@ -40,6 +44,15 @@ pub fn decode(bytes: &[u8], space: ColorSpace, file: &Path) -> Result<Pixels, Lo
     if bytes.starts_with(&EXR_MAGIC) {
         // EXR is scene-linear by definition: no transfer function to undo.
         return decode_exr(bytes, file);
+    }
+    if bytes.starts_with(&KTX2_MAGIC) {
+        return Err(LoadError::invalid(
+            file,
+            format!(
+                "a KTX2/Basis texture: {}",
+                super::gltf::conversion_hint("KHR_texture_basisu")
+            ),
+        ));
     }
     let mut px = decode_ldr(bytes, file)?;
     if space == ColorSpace::Srgb {

@@ -16,6 +16,7 @@
 //! This module builds `crate::scene` values and uses `crate::math`; nothing else in the crate
 //! depends on its internals.
 
+pub mod env_arg;
 pub mod error;
 pub mod geometry;
 pub mod gltf;
@@ -140,6 +141,9 @@ fn finish(mut scene: Scene, file: &Path) -> Result<Scene, LoadError> {
             "{}: no camera; made `default`, looking down -Z at the whole scene",
             file.display()
         ));
+    }
+    if !env_arg::has_light(&scene) {
+        scene.warnings.push(env_arg::no_light_warning(file));
     }
     Ok(scene)
 }

@@ -76,6 +76,17 @@ impl Gltf {
         self.push("accessors", acc)
     }
 
+    /// An accessor over raw `bytes` (its own buffer view, with `stride` if given); `acc` holds
+    /// everything but `bufferView`. Returns the accessor index.
+    pub fn raw_accessor(&mut self, bytes: &[u8], stride: Option<usize>, mut acc: Value) -> usize {
+        let view = self.view(bytes);
+        if let Some(s) = stride {
+            self.json["bufferViews"][view]["byteStride"] = json!(s);
+        }
+        acc["bufferView"] = json!(view);
+        self.push("accessors", acc)
+    }
+
     pub fn indices(&mut self, idx: &[u16]) -> usize {
         let bytes: Vec<u8> = idx.iter().flat_map(|i| i.to_le_bytes()).collect();
         let view = self.view(&bytes);

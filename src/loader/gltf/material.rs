@@ -9,6 +9,7 @@
 //! | eta | `KHR_materials_ior` (default 1.5) |
 //! | k_s | `KHR_materials_specular` `specularFactor` x texture A (default 1) |
 //! | emission | `emissiveFactor` x `KHR_materials_emissive_strength` x texture (sRGB) |
+//! | a, r, m from `KHR_materials_pbrSpecularGlossiness` | the approximation of `specgloss.rs` |
 
 use super::Ctx;
 use super::texture::{normal_tex_ref, tex_ref};
@@ -27,7 +28,7 @@ fn unit(x: f32) -> f32 {
 
 /// Convert glTF material `m` (its index, or the default material) and register it in
 /// `ctx.materials`; returns its index in `scene.materials`.
-pub fn convert(ctx: &mut Ctx, _doc: &gltf::Document, m: &gltf::Material) -> Result<u32, LoadError> {
+pub fn convert(ctx: &mut Ctx, doc: &gltf::Document, m: &gltf::Material) -> Result<u32, LoadError> {
     if let Some(&i) = ctx.materials.get(&m.index()) {
         return Ok(i);
     }
@@ -58,6 +59,11 @@ pub fn convert(ctx: &mut Ctx, _doc: &gltf::Document, m: &gltf::Material) -> Resu
         .metallic_roughness_texture()
         .map(|i| tex_ref(ctx, &i, ColorSpace::Linear))
         .transpose()?;
+
+    // Specular-glossiness (archived extension) replaces the metallic-roughness values.
+    if let Some(ext) = m.extension_value(super::specgloss::NAME) {
+        super::specgloss::apply(ctx, doc, ext, &mut out)?;
+    }
 
     // Normal map.
     if let Some(n) = m.normal_texture() {

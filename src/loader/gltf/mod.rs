@@ -14,6 +14,8 @@ mod camera;
 mod lights;
 mod material;
 mod mesh;
+mod meshopt;
+mod specgloss;
 mod texture;
 
 use super::error::LoadError;
@@ -25,8 +27,12 @@ use glam::Mat4;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-/// Extensions this loader implements (`KHR_materials_volume` with a warning: rendered thin).
+/// Extensions this loader implements (`KHR_materials_volume` with a warning: rendered thin;
+/// `KHR_materials_pbrSpecularGlossiness` converted by the approximation of `specgloss.rs`).
 pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
+    "KHR_materials_pbrSpecularGlossiness",
     "KHR_materials_transmission",
     "KHR_materials_ior",
     "KHR_materials_emissive_strength",
@@ -107,6 +113,7 @@ fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, 
             return Err(LoadError::UnsupportedExtension {
                 file: file.to_path_buf(),
                 name: ext.to_string(),
+                hint: conversion_hint(ext),
             });
         }
     }
@@ -136,13 +143,17 @@ fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, 
         ctx.warn(format!("extension {ext} is not supported and is ignored"));
     }
     let blob = raw.blob;
-    let json = raw.document.into_json();
+    let mut json = raw.document.into_json();
+    // Every required extension was checked above; the `gltf` crate's validation refuses the
+    // ones it does not model itself (quantisation, meshopt, specular-glossiness).
+    json.extensions_required.clear();
     precheck(&json, file)?;
     let doc = gltf::Document::from_json(json)
         .map_err(|e| LoadError::invalid(file, format!("invalid glTF: {e}")))?;
 
-    // Step 2: buffers.
+    // Step 2: buffers (compressed views decoded in place).
     ctx.buffers = load_buffers(&doc, blob, &ctx)?;
+    meshopt::decode_views(doc.as_json(), &mut ctx.buffers, file)?;
     ctx.image_sources = texture::image_sources(&doc);
 
     // Step 3: materials (all of them, in document order).
@@ -208,6 +219,10 @@ fn load_buffers(
 ) -> Result<Vec<Vec<u8>>, LoadError> {
     let mut out = Vec::new();
     for b in doc.buffers() {
+        if meshopt::is_fallback(&doc.as_json().buffers[b.index()]) {
+            out.push(meshopt::fallback_bytes(b.length(), &ctx.file)?);
+            continue;
+        }
         let (data, source) = match b.source() {
             gltf::buffer::Source::Bin => {
                 let d = blob.take().ok_or_else(|| {
@@ -313,3 +328,13 @@ fn visit(
 }
 
 pub use camera::rigid as rigid_transform;
+
+/// How to convert a file that needs extension `ext` into one this loader reads.
+pub fn conversion_hint(ext: &str) -> String {
+    match ext {
+        "KHR_draco_mesh_compression" => "Draco geometry is not decoded; re-encode it with meshopt (which epbr decodes) or without compression, e.g. `gltf-transform meshopt in.glb out.glb`, or re-export from Blender with compression off".into(),
+        "KHR_texture_basisu" | "EXT_texture_basisu" => "Basis/KTX2 textures are not decoded; convert them to PNG (e.g. KTX-Software: `ktx extract --transcode rgba8 tex.ktx2 tex.png`, then point the images at the PNGs), or export the model before `gltf-transform uastc`/`etc1s`".into(),
+        "EXT_texture_webp" | "EXT_texture_avif" => "convert its textures to PNG or JPEG, e.g. `gltf-transform png in.glb out.glb`".into(),
+        _ => "see docs/conventions.md for the extensions epbr reads".into(),
+    }
+}

@@ -206,3 +206,34 @@ pub fn normal_tex_ref(
     }
     Ok(finish(ctx, r))
 }
+
+/// A texture reference from a raw-JSON `textureInfo` (`{"index", "texCoord", extensions}`),
+/// as extensions the `gltf` crate does not model carry them.
+pub fn tex_ref_json(
+    ctx: &mut Ctx,
+    doc: &gltf::Document,
+    v: &serde_json::Value,
+    space: ColorSpace,
+) -> Result<Option<TexRef>, LoadError> {
+    let Some(index) = v.get("index").and_then(|i| i.as_u64()) else {
+        return Ok(None);
+    };
+    let Some(tex) = doc.textures().nth(index as usize) else {
+        return Err(LoadError::invalid(
+            &ctx.file,
+            format!("texture index {index} is out of range"),
+        ));
+    };
+    let mut r = TexRef::new(texture_index(ctx, &tex, space)?);
+    r.texcoord = v
+        .get("texCoord")
+        .and_then(|x| x.as_u64())
+        .map_or(0, |t| t.min(u32::MAX as u64) as u32);
+    if let Some(t) = v
+        .get("extensions")
+        .and_then(|e| e.get("KHR_texture_transform"))
+    {
+        transform_from_json(&mut r, t);
+    }
+    Ok(Some(finish(ctx, r)))
+}
