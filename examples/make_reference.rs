@@ -28,7 +28,7 @@ fn main() {
         seed: 0x5eed_0f12,
         ..Default::default()
     };
-    let world = World::new(&scene, Backend::Bvh);
+    let world = World::new(&scene, Backend::default());
     let rays = RayGen::new(&scene.cameras[0], res, res);
     let mut film = Film::new(res, res);
     let t = std::time::Instant::now();

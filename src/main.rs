@@ -75,8 +75,9 @@ struct RenderArgs {
     /// Random numbers: `sobol` (Owen-scrambled Sobol pairs, lower error) or `independent`.
     #[arg(long, value_enum, default_value_t = SamplerKind::Sobol)]
     sampler: SamplerKind,
-    /// Acceleration structure: `bvh` (obvhs CWBVH), `bvh2` (binary BVH) or `embree`
-    /// (builds with the `embree` feature only). Default: embree where built in, else bvh.
+    /// Acceleration structure: `wide` (8-wide BVH, SIMD traversal), `bvh` (obvhs CWBVH),
+    /// `bvh2` (binary BVH) or `embree` (builds with the `embree` feature only). Default:
+    /// embree where built in, else wide.
     #[arg(long, value_enum, default_value_t = Backend::preferred())]
     accel: Backend,
     /// Seconds between checkpoints and intermediate outputs.

@@ -28,7 +28,7 @@ fn render_cbox(sampler: SamplerKind, spp: u32) -> Film {
         want_x: false,
         ..Default::default()
     };
-    let world = World::new(&scene, Backend::Bvh);
+    let world = World::new(&scene, Backend::default());
     let rays = RayGen::new(&scene.cameras[0], 512, 512);
     let mut film = Film::new(512, 512);
     render_pass(&world, &rays, &s, &mut film, 0, spp, &|_| {});
@@ -117,7 +117,7 @@ fn cornell_box_per_pixel_regression() {
         want_x: false,
         ..Default::default()
     };
-    let world = World::new(&scene, Backend::Bvh);
+    let world = World::new(&scene, Backend::default());
     let rays = RayGen::new(&scene.cameras[0], 128, 128);
     let mut film = Film::new(128, 128);
     render_pass(&world, &rays, &s, &mut film, 0, spp, &|_| {});

@@ -37,7 +37,7 @@ fn cameras_along_each_axis_see_its_colour() {
     }
     std::fs::write(dir.join("scene.toml"), toml).unwrap();
     let scene = epbr::loader::load_scene(&dir).expect("scene loads");
-    let world = World::new(&scene, Backend::Bvh);
+    let world = World::new(&scene, Backend::default());
     let s = RenderSettings {
         spp: 4,
         width: 5,

@@ -98,11 +98,7 @@ fn closed_sphere_with_every_backend_and_sampler() {
     use epbr::math::sampler::SamplerKind;
     let scene = closed_sphere_scene();
     let expected = 1.0 - 0.5f64.powi(4);
-    let mut backends = vec![Backend::Bvh, Backend::Bvh2];
-    if cfg!(feature = "embree") {
-        backends.push(Backend::Embree);
-    }
-    for backend in backends {
+    for backend in Backend::all() {
         let s = RenderSettings {
             want_x: false,
             rr_depth: 100,

@@ -2,9 +2,10 @@
 //!
 //! The integrator only sees [`Accel`]: build it from world-space triangles, then ask for the
 //! closest hit along a ray segment, with a filter that may reject a candidate hit (alpha
-//! cut-outs, skipping one primitive). Backends are a closed set, so they are an enum:
-//! obvhs's compressed wide BVH (CWBVH) is the default. This module knows nothing of
-//! materials or scenes.
+//! cut-outs, skipping one primitive). Backends are a closed set, so they are an enum: our
+//! 8-wide BVH traversed in SIMD (`wide/`) is the default; obvhs's compressed wide BVH
+//! (CWBVH) and binary BVH, and Embree (a cargo feature), are the others. This module knows
+//! nothing of materials or scenes.
 
 mod bvh;
 mod bvh2;
@@ -12,6 +13,7 @@ mod bvh2;
 mod embree;
 mod leaves;
 mod triangle;
+mod wide;
 
 pub use triangle::{Hit, Triangle};
 
@@ -37,12 +39,12 @@ impl Ray {
 pub const EMBREE_MISSING: &str = "this epbr was built without Embree: run scripts/setup_embree.sh, then build with --features embree";
 
 impl Backend {
-    /// The fastest backend this build has: Embree when compiled in, else the CWBVH.
+    /// The fastest backend this build has: Embree when compiled in, else the wide BVH.
     pub fn preferred() -> Self {
         if cfg!(feature = "embree") {
             Backend::Embree
         } else {
-            Backend::Bvh
+            Backend::Wide
         }
     }
 
@@ -50,12 +52,21 @@ impl Backend {
     pub fn available(self) -> bool {
         self != Backend::Embree || cfg!(feature = "embree")
     }
+
+    /// Every backend this build has (tests run over all of them).
+    pub fn all() -> Vec<Backend> {
+        [Backend::Bvh, Backend::Bvh2, Backend::Wide, Backend::Embree]
+            .into_iter()
+            .filter(|b| b.available())
+            .collect()
+    }
 }
 
 /// The acceleration backends (a closed set).
 pub enum Accel {
     Bvh(bvh::CwBvhBackend),
     Bvh2(bvh2::Bvh2Backend),
+    Wide(wide::WideBvh),
     #[cfg(feature = "embree")]
     Embree(embree::EmbreeBackend),
 }
@@ -75,10 +86,12 @@ pub enum Accel {
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// obvhs's compressed wide BVH (CWBVH).
-    #[default]
     Bvh,
     /// obvhs's binary BVH.
     Bvh2,
+    /// Our 8-wide BVH, traversed in SIMD (AVX2 when the CPU has it, else portable code).
+    #[default]
+    Wide,
     /// Embree 4 (only in builds with the `embree` cargo feature).
     Embree,
 }
@@ -88,6 +101,7 @@ impl Accel {
         match backend {
             Backend::Bvh => Accel::Bvh(bvh::CwBvhBackend::build(triangles)),
             Backend::Bvh2 => Accel::Bvh2(bvh2::Bvh2Backend::build(triangles)),
+            Backend::Wide => Accel::Wide(wide::WideBvh::build(triangles)),
             #[cfg(feature = "embree")]
             Backend::Embree => Accel::Embree(embree::EmbreeBackend::build(triangles)),
             #[cfg(not(feature = "embree"))]
@@ -101,6 +115,7 @@ impl Accel {
         match self {
             Accel::Bvh(b) => b.occluded(ray, accept),
             Accel::Bvh2(b) => b.occluded(ray, accept),
+            Accel::Wide(b) => b.occluded(ray, accept),
             #[cfg(feature = "embree")]
             Accel::Embree(b) => b.occluded(ray, accept),
         }
@@ -113,6 +128,7 @@ impl Accel {
         match self {
             Accel::Bvh(b) => b.intersect(ray, accept),
             Accel::Bvh2(b) => b.intersect(ray, accept),
+            Accel::Wide(b) => b.intersect(ray, accept),
             #[cfg(feature = "embree")]
             Accel::Embree(b) => b.intersect(ray, accept),
         }
@@ -131,17 +147,28 @@ mod tests {
         [Triangle::new(a, b, c), Triangle::new(a, c, d)]
     }
 
-    #[cfg(not(feature = "embree"))]
-    const BACKENDS: [Backend; 2] = [Backend::Bvh, Backend::Bvh2];
-    #[cfg(feature = "embree")]
-    const BACKENDS: [Backend; 3] = [Backend::Bvh, Backend::Bvh2, Backend::Embree];
+    /// Every backend, and the wide BVH once more with its portable SIMD code.
+    fn all_accels(tris: &[Triangle]) -> Vec<(String, Accel)> {
+        let mut v: Vec<(String, Accel)> = Backend::all()
+            .into_iter()
+            .map(|b| (format!("{b:?}"), Accel::build(b, tris)))
+            .collect();
+        v.push((
+            "Wide portable".into(),
+            Accel::Wide(wide::WideBvh::build_with(
+                tris,
+                crate::math::simd::Isa::Portable,
+            )),
+        ));
+        v
+    }
 
     #[test]
     fn closest_hit_and_filter() {
         let mut tris = quad(-1.0).to_vec();
         tris.extend(quad(-2.0));
-        for backend in BACKENDS {
-            closest_hit_and_filter_with(Accel::build(backend, &tris), &tris);
+        for (_, accel) in all_accels(&tris) {
+            closest_hit_and_filter_with(accel, &tris);
         }
     }
 
@@ -164,7 +191,7 @@ mod tests {
 
     #[test]
     fn axis_aligned_rays_with_signed_zeros_hit() {
-        for accel in BACKENDS.map(|b| Accel::build(b, &quad(-1.0))) {
+        for (_, accel) in all_accels(&quad(-1.0)) {
             for d in [
                 Vec3::new(0.0, 0.0, -1.0),
                 Vec3::new(-0.0, -0.0, -1.0),
@@ -184,11 +211,80 @@ mod tests {
 
     #[test]
     fn empty_scene_misses() {
-        for backend in BACKENDS {
-            let accel = Accel::build(backend, &[]);
+        for (_, accel) in all_accels(&[]) {
             let ray = Ray::new(Vec3::ZERO, Vec3::X, f32::INFINITY);
             assert!(accel.intersect(&ray, |_, _, _| true).is_none());
             assert!(!accel.occluded(&ray, |_, _, _| true));
+        }
+    }
+
+    /// A triangle soup (some tiny, some huge, some degenerate) against random rays: every
+    /// backend finds the closest hit brute force finds (same triangle test, so the same bits
+    /// of t), with and without a filter that rejects a third of the primitives, and agrees on
+    /// occlusion.
+    #[test]
+    fn every_backend_agrees_with_brute_force() {
+        let mut rng = crate::math::sampler::Sampler::new(11, 0, 0);
+        let mut u = || rng.next_1d();
+        let mut tris = Vec::new();
+        for i in 0..3000 {
+            let c = Vec3::new(u(), u(), u()) * 20.0 - 10.0;
+            let size = if i % 100 == 0 { 15.0 } else { 0.05 + u() };
+            let mut v = || c + (Vec3::new(u(), u(), u()) - 0.5) * size;
+            let (a, b, d) = (v(), v(), v());
+            tris.push(Triangle::new(a, b, if i % 97 == 0 { a } else { d }));
+        }
+        let accels = all_accels(&tris);
+        let reject = |p: u32| crate::math::sampler::hash_u32(p) % 3 == 0;
+        for k in 0..4000 {
+            let o = Vec3::new(u(), u(), u()) * 24.0 - 12.0;
+            let d = (Vec3::new(u(), u(), u()) - 0.5).normalize();
+            // Some axis-aligned rays, and some short segments.
+            let d = if k % 50 == 0 {
+                Vec3::new(0.0, -0.0, d.z.signum())
+            } else {
+                d
+            };
+            let tmax = if k % 3 == 0 { 4.0 } else { f32::INFINITY };
+            let ray = Ray::new(o, d, tmax);
+            let brute = |filter: bool| {
+                let mut best: Option<(f32, u32)> = None;
+                for (i, t) in tris.iter().enumerate() {
+                    let lim = best.map_or(tmax, |b| b.0);
+                    if let Some((t, _, _)) = t.intersect(o, d, lim) {
+                        if !(filter && reject(i as u32)) {
+                            best = Some((t, i as u32));
+                        }
+                    }
+                }
+                best
+            };
+            for filter in [false, true] {
+                let want = brute(filter);
+                for (name, accel) in &accels {
+                    let got = accel.intersect(&ray, |p, _, _| !(filter && reject(p)));
+                    let occ = accel.occluded(&ray, |p, _, _| !(filter && reject(p)));
+                    assert_eq!(occ, want.is_some(), "{name}: occlusion of ray {k}");
+                    match (got, want) {
+                        (None, None) => {}
+                        (Some(h), Some((t, p))) => {
+                            // Embree has its own triangle test: equal to rounding.
+                            let tol = if name == "Embree" {
+                                1e-4 * t.max(1.0)
+                            } else {
+                                0.0
+                            };
+                            assert!((h.t - t).abs() <= tol, "{name}: ray {k} t {} vs {t}", h.t);
+                            if tol == 0.0 && h.prim != p {
+                                // A tie: two triangles at the very same distance.
+                                let tp = tris[h.prim as usize].intersect(o, d, f32::INFINITY);
+                                assert_eq!(tp.map(|x| x.0), Some(t), "{name}: ray {k}");
+                            }
+                        }
+                        _ => panic!("{name}: ray {k}: {got:?} vs brute force {want:?}"),
+                    }
+                }
+            }
         }
     }
 }

@@ -1,5 +1,5 @@
 //! Math shared by every other module: vector aliases, the local shading frame, colour
-//! conversions, sample warps and the deterministic sampler.
+//! conversions, sample warps, the deterministic sampler and SIMD lanes with run-time dispatch.
 //!
 //! This module depends on nothing else in the crate (only `glam`). Everything above it
 //! (BSDFs, scenes, integrators, the compositor) may use it.
@@ -8,6 +8,7 @@ pub mod color;
 pub mod distribution;
 pub mod frame;
 pub mod sampler;
+pub mod simd;
 pub mod warp;
 
 pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};

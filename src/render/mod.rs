@@ -94,7 +94,7 @@ impl Default for RenderSettings {
             width: 640,
             height: 480,
             integrator: Integrator::Path,
-            accel: crate::accel::Backend::Bvh,
+            accel: crate::accel::Backend::Wide,
             sampler: SamplerKind::Sobol,
             pixel_center: false,
             want_x: true,

@@ -119,7 +119,7 @@ pub fn scene(meshes: Vec<Mesh>, materials: Vec<Material>, cam: Camera, env: Opti
 
 /// Render `scene`'s first camera and return the film.
 pub fn render(scene: &Scene, settings: &RenderSettings) -> Film {
-    render_with(scene, settings, Backend::Bvh)
+    render_with(scene, settings, Backend::default())
 }
 
 /// Render with a given acceleration backend.
@@ -185,7 +185,7 @@ pub fn quad(c: Vec3, u: Vec3, v: Vec3, material: u32) -> Mesh {
 
 /// Render like [`render`] and also fill the object and material ids (as `run_render` does).
 pub fn render_with_ids(scene: &Scene, settings: &RenderSettings) -> Film {
-    let world = World::new(scene, Backend::Bvh);
+    let world = World::new(scene, Backend::default());
     let rays = RayGen::new(&scene.cameras[0], settings.width, settings.height);
     let mut film = Film::new(settings.width, settings.height);
     epbr::render::render_ids(&world, &rays, &mut film);
