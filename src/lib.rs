@@ -8,6 +8,7 @@ pub mod channels;
 pub mod imageio;
 pub mod loader;
 pub mod math;
+pub mod metrics;
 pub mod output;
 pub mod render;
 pub mod scene;

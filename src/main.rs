@@ -26,6 +26,41 @@ struct Cli {
 enum Command {
     /// Render a scene: DIR/beauty.exr, beauty.png, x.exr (intrinsic buffers), x/*.png, meta.json.
     Render(RenderArgs),
+    /// Measure the error of an image against a reference (or of a folder of images against a
+    /// folder of reference views): relMSE, MAE, RMSE, PSNR, SSIM, FLIP and HDR-FLIP, over the
+    /// whole image and the masks from the reference's X. See docs/metrics.md.
+    Compare(CompareArgs),
+}
+
+#[derive(clap::Args)]
+struct CompareArgs {
+    /// The HDR image to evaluate (an EXR with R, G, B), or a folder of them (folder mode).
+    image: PathBuf,
+    /// The reference HDR image (e.g. a render's beauty.exr), or a folder of reference views
+    /// (folders holding beauty.exr and x.exr), matched to the images by name.
+    reference: PathBuf,
+    /// The reference's X (a render folder holding x.exr, or the file) for the masks
+    /// background, transparent, specular, diffuse. Default: x.exr beside REFERENCE.
+    #[arg(long, value_name = "DIR")]
+    x: Option<PathBuf>,
+    /// First scale the image by the least-squares fit to the reference (for images without
+    /// an absolute scale, e.g. from a network's irradiance).
+    #[arg(long)]
+    fit_scale: bool,
+    /// Write metrics.json, the heat maps and a self-contained report.html into DIR.
+    #[arg(long, value_name = "DIR")]
+    report: Option<PathBuf>,
+    /// Folder mode: the image's file name inside IMAGE/VIEW/ (default: VIEW.exr, or the one
+    /// EXR in IMAGE/VIEW/ other than x.exr).
+    #[arg(long, value_name = "FILE")]
+    image_name: Option<String>,
+    /// Pixels per degree of visual angle for FLIP (default: 0.7 m from a 0.7 m wide
+    /// 3840-pixel monitor, FLIP's own default).
+    #[arg(long, default_value_t = epbr::metrics::flip::PPD)]
+    ppd: f32,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -102,6 +137,7 @@ struct RenderArgs {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Compare(a) => compare(a),
         Command::Render(a) => {
             let job = RenderJob {
                 scene: a.scene.unwrap_or_else(default_scene),
@@ -152,6 +188,35 @@ fn main() -> ExitCode {
                     })
                 }
             }
+        }
+    }
+}
+
+fn compare(a: CompareArgs) -> ExitCode {
+    let job = epbr::metrics::CompareJob {
+        image: a.image,
+        reference: a.reference,
+        x: a.x,
+        fit_scale: a.fit_scale,
+        report: a.report,
+        image_name: a.image_name,
+        ppd: a.ppd,
+        quiet: a.quiet,
+    };
+    match epbr::metrics::run_compare(&job) {
+        Ok(out) => {
+            for w in &out.warnings {
+                eprintln!("warning: {w}");
+            }
+            print!("{}", out.text);
+            if let Some(p) = out.report {
+                println!("report: {}", p.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
         }
     }
 }

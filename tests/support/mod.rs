@@ -2,6 +2,7 @@
 //! the library; `tools` locates the external tools (venv Python, oiiotool, Chromium).
 #![allow(dead_code)]
 
+pub mod synthetic;
 pub mod tools;
 
 use epbr::accel::Backend;
