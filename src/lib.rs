@@ -5,6 +5,7 @@ pub mod accel;
 pub mod app;
 pub mod bsdf;
 pub mod channels;
+pub mod export;
 pub mod imageio;
 pub mod loader;
 pub mod math;

@@ -30,6 +30,9 @@ enum Command {
     /// folder of reference views): relMSE, MAE, RMSE, PSNR, SSIM, FLIP and HDR-FLIP, over the
     /// whole image and the masks from the reference's X. See docs/metrics.md.
     Compare(CompareArgs),
+    /// Write a scene in another renderer's format (Mitsuba 3 XML: OUT/scene.xml, meshes as
+    /// PLY, textures as EXR; the mapping is docs/mitsuba.md).
+    Export(ExportArgs),
 }
 
 #[derive(clap::Args)]
@@ -63,9 +66,57 @@ struct CompareArgs {
     quiet: bool,
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExportFormat {
+    /// Mitsuba 3 XML.
+    Mitsuba,
+}
+
+#[derive(clap::Args)]
+struct ExportArgs {
+    /// Target format.
+    #[arg(value_enum)]
+    format: ExportFormat,
+    /// The scene (any SCENE `epbr render` takes).
+    scene: PathBuf,
+    /// Output folder (created).
+    out: PathBuf,
+    /// Sampler sample count written into the scene (default: the scene's, else 64).
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Integrator max_depth written into the scene (default: the scene's, else unbounded).
+    #[arg(long)]
+    max_depth: Option<u32>,
+}
+
+fn run_export(a: &ExportArgs) -> Result<(), String> {
+    let scene = epbr::loader::load_scene(&a.scene).map_err(|e| e.to_string())?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    let opts = epbr::export::mitsuba::ExportOptions {
+        spp: a.spp,
+        max_depth: a.max_depth,
+    };
+    let ExportFormat::Mitsuba = a.format;
+    let r = epbr::export::mitsuba::export(&scene, &a.out, &opts).map_err(|e| e.to_string())?;
+    for n in &r.notes {
+        eprintln!("note: not exported exactly: {n}");
+    }
+    println!(
+        "{}: {} meshes, {} textures, {} triangles",
+        r.xml.display(),
+        r.meshes,
+        r.textures,
+        scene.triangle_count()
+    );
+    Ok(())
+}
+
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// A .gltf/.glb/.obj file, a scene file (.toml), or a folder holding scene.toml or one glTF.
+    /// A .gltf/.glb/.obj file, a scene file (.toml), a Mitsuba 3 scene (.xml), or a folder
+    /// holding scene.toml or one glTF.
     /// Default: the bundled scenes/kitchen (found beside the sources when not in the
     /// current folder).
     scene: Option<PathBuf>,
@@ -138,6 +189,13 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Compare(a) => compare(a),
+        Command::Export(a) => match run_export(&a) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
         Command::Render(a) => {
             let job = RenderJob {
                 scene: a.scene.unwrap_or_else(default_scene),

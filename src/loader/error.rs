@@ -59,8 +59,8 @@ pub enum LoadError {
 
     /// The path is not something the loader knows how to open.
     #[error(
-        "{}: not a scene (expected a .gltf, .glb, .obj or .toml file, or a folder holding \
-         scene.toml or a single glTF file)",
+        "{}: not a scene (expected a .gltf, .glb, .obj, .toml or Mitsuba .xml file, or a folder \
+         holding scene.toml or a single glTF file)",
         .path.display()
     )]
     UnknownFormat { path: PathBuf },

@@ -1,6 +1,6 @@
-//! Scene loading: glTF 2.0 (`.gltf`/`.glb`), OBJ + MTL, and the TOML scene file
-//! (`docs/scene-file.md`) into a [`Scene`], with textures and environment maps decoded to
-//! linear floats.
+//! Scene loading: glTF 2.0 (`.gltf`/`.glb`), OBJ + MTL, the TOML scene file
+//! (`docs/scene-file.md`) and Mitsuba 3 XML (`docs/mitsuba.md`) into a [`Scene`], with
+//! textures and environment maps decoded to linear floats.
 //!
 //! Entry point: [`load_scene`] takes what a command calls a SCENE — a `.gltf`/`.glb`/`.obj`
 //! file, a scene file (`*.toml`), or a folder holding `scene.toml` (or a single glTF file).
@@ -22,6 +22,7 @@ pub mod geometry;
 pub mod gltf;
 pub mod image;
 pub mod limits;
+pub mod mitsuba;
 pub mod obj;
 pub mod paths;
 pub mod scene_file;
@@ -44,6 +45,8 @@ pub enum Format {
     Gltf,
     Obj,
     SceneFile,
+    /// Mitsuba 3 XML (`docs/mitsuba.md`).
+    Mitsuba,
 }
 
 /// The format of `path`, told by its extension (case-insensitive).
@@ -53,6 +56,7 @@ pub fn format_of(path: &Path) -> Option<Format> {
         "gltf" | "glb" => Some(Format::Gltf),
         "obj" => Some(Format::Obj),
         "toml" => Some(Format::SceneFile),
+        "xml" => Some(Format::Mitsuba),
         _ => None,
     }
 }
@@ -112,6 +116,7 @@ fn load_file(file: &Path) -> Result<Scene, LoadError> {
         Some(Format::Gltf) => gltf::load_gltf(file, &resolver, None),
         Some(Format::Obj) => obj::load_obj(file, &resolver, None),
         Some(Format::SceneFile) => scene_file::load_scene_file(file),
+        Some(Format::Mitsuba) => mitsuba::load_mitsuba(file),
         None => Err(LoadError::UnknownFormat {
             path: file.to_path_buf(),
         }),
