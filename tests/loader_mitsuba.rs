@@ -379,8 +379,8 @@ fn bad_input_names_file_and_line() {
         ("malformed.xml", format!("<scene version=\"3.0.0\">\n{ok_shape}\n<shape type=\"obj\">\n</scene>"), &["malformed.xml", "line 4", "malformed XML"]),
         ("subst.xml", format!("<scene version=\"3.0.0\">\n{ok_shape}\n<integrator type=\"path\"><integer name=\"max_depth\" value=\"$depth\"/></integrator></scene>"), &["subst.xml", "line 3", "$depth has no value"]),
         ("loop.xml", "<scene version=\"3.0.0\">\n<include filename=\"a.xml\"/>\n</scene>".into(), &["b.xml", "line 3", "include loop", "a.xml -> b.xml -> a.xml"]),
-        ("nomesh.xml", "<scene version=\"3.0.0\">\n\n<shape type=\"obj\"><string name=\"filename\" value=\"missing.obj\"/></shape></scene>".into(), &["missing.obj", "file not found", "nomesh.xml"]),
-        ("notex.xml", format!("<scene version=\"3.0.0\">\n{ok_shape}\n<shape type=\"obj\"><string name=\"filename\" value=\"tri.obj\"/><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"nope.png\"/></texture></bsdf></shape></scene>"), &["nope.png", "file not found", "notex.xml"]),
+        ("nomesh.xml", "<scene version=\"3.0.0\">\n\n<shape type=\"obj\"><string name=\"filename\" value=\"missing.obj\"/></shape></scene>".into(), &["missing.obj", "file not found", "nomesh.xml:3"]),
+        ("notex.xml", format!("<scene version=\"3.0.0\">\n{ok_shape}\n<shape type=\"obj\"><string name=\"filename\" value=\"tri.obj\"/><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"nope.png\"/></texture></bsdf></shape></scene>"), &["nope.png", "file not found", "notex.xml:3"]),
         ("badref.xml", format!("<scene version=\"3.0.0\">\n{ok_shape}\n\n<shape type=\"obj\"><string name=\"filename\" value=\"tri.obj\"/><ref id=\"nothing\"/></shape></scene>"), &["badref.xml", "line 4", "unknown id `nothing`"]),
         ("shape.xml", "<scene version=\"3.0.0\">\n<shape type=\"hair\"/></scene>".into(), &["shape.xml", "line 2", "shape `hair` is not supported"]),
         ("bsdf.xml", "<scene version=\"3.0.0\">\n<shape type=\"cube\">\n<bsdf type=\"measured\"/></shape></scene>".into(), &["bsdf.xml", "line 3", "BSDF `measured` is not supported"]),
@@ -426,4 +426,44 @@ fn the_docs_table_is_the_code_table() {
         doc.contains(&table),
         "docs/mitsuba.md must contain the table of src/loader/mitsuba/mapping.rs:\n{table}"
     );
+}
+
+/// The fuzz seeds (fuzz/seeds/mitsuba_xml/) load in the folder the fuzz target makes.
+#[test]
+fn fuzz_seeds_load() {
+    let dir = scratch("mts-seeds");
+    write(&dir, "box.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
+    write(&dir, "tri.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    write(&dir, "inc.xml", r#"<scene version="3.0.0"><bsdf type="diffuse" id="inc"/></scene>"#);
+    png8(&dir.join("t.png"), 1, 1, &[[128, 128, 128, 255]]);
+    exr(&dir.join("env.exr"), 4, 2, |x, y| [x as f32, y as f32, 1.0]);
+    for seed in std::fs::read_dir("fuzz/seeds/mitsuba_xml").unwrap() {
+        let p = seed.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let s = epbr::loader::mitsuba::load_mitsuba_str(&text, &dir.join("scene.xml"))
+            .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(s.triangle_count() > 0);
+    }
+}
+
+/// A public Mitsuba 3 interior (refs/veach-ajar, CC0) loads and renders without error.
+#[test]
+fn veach_ajar_renders() {
+    let s = load_scene(Path::new("refs/veach-ajar/scene.xml")).expect("veach-ajar loads");
+    assert!(s.triangle_count() > 1000 && s.textures.len() >= 3);
+    let world = epbr::render::world::World::new(&s, epbr::accel::Backend::Bvh);
+    let set = epbr::render::RenderSettings {
+        spp: 4,
+        width: 24,
+        height: 24,
+        max_depth: 6,
+        want_x: false,
+        ..Default::default()
+    };
+    let mut film = epbr::render::film::Film::new(24, 24);
+    let rays = epbr::render::camera::RayGen::new(&s.cameras[0], 24, 24);
+    epbr::render::render_pass(&world, &rays, &set, &mut film, 0, set.spp, &|_| {});
+    assert_eq!(film.dropped(), 0);
+    let mean: f64 = film.pixels.iter().map(|p| p.mean()[0] as f64).sum::<f64>() / 576.0;
+    assert!(mean.is_finite() && mean > 0.0, "mean {mean}");
 }

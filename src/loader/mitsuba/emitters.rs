@@ -70,7 +70,7 @@ pub fn add(ctx: &mut Ctx, e: &Elem) -> Result<(), LoadError> {
                 .ok_or_else(|| e.err("an envmap needs a filename"))?;
             let path = ctx.resolver.path(&name.replace('\\', "/"))?;
             let (w, h, texels) = crate::loader::image::load_environment_exr(&path, &e.file)
-                .map_err(|err| match err {
+                .map_err(|err| match e.referencing(err) {
                     LoadError::Invalid { file, message } => LoadError::Invalid {
                         file,
                         message: format!("{message} (convert .hdr maps to EXR, e.g. `oiiotool in.hdr -o out.exr`)"),

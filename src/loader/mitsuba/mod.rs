@@ -302,7 +302,7 @@ fn shape(ctx: &mut Ctx, e: &Elem, dropped: &mut geometry::Dropped) -> Result<(),
         None => Mat4::IDENTITY,
     };
     let flip = p.bool_or("flip_normals", false)?;
-    let meshes = shapes::local_meshes(e, &p, &ctx.resolver)?;
+    let meshes = shapes::local_meshes(e, &p, &ctx.resolver).map_err(|err| e.referencing(err))?;
     let base = e.attr("id").map(String::from);
     let n = meshes.len();
     for (k, mut m) in meshes.into_iter().enumerate() {

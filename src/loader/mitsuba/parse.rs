@@ -57,6 +57,17 @@ impl Elem {
         }
     }
 
+    /// `err` with this element's file and line as what referenced a missing or unreadable
+    /// file (a mesh, texture, map or include).
+    pub fn referencing(&self, err: LoadError) -> LoadError {
+        let by = Some(PathBuf::from(self.at()));
+        match err {
+            LoadError::NotFound { path, .. } => LoadError::NotFound { path, referenced_by: by },
+            LoadError::Io { path, source, .. } => LoadError::Io { path, referenced_by: by, source },
+            other => other,
+        }
+    }
+
     /// The plugin type (`type` attribute), or "" when absent.
     pub fn ty(&self) -> &str {
         self.attr("type").unwrap_or("")
@@ -182,7 +193,9 @@ impl Reader {
                     .attr("filename")
                     .ok_or_else(|| c.err("<include> needs a filename"))?;
                 let path = resolver.path(&name.replace('\\', "/"))?;
-                let sub = self.read_file(&path, Some(&c))?;
+                let sub = self
+                    .read_file(&path, Some(&c))
+                    .map_err(|err| c.referencing(err))?;
                 out.extend(sub.children);
             } else {
                 self.expand_includes(&mut c, resolver)?;

@@ -47,7 +47,8 @@ pub fn load(ctx: &mut Ctx, t: &Elem) -> Result<TexRef, LoadError> {
             } else {
                 ColorSpace::Srgb
             };
-            image::load_texture_file(&path, Some(&t.file), space, (wrap, wrap), filter)?
+            image::load_texture_file(&path, Some(&t.file), space, (wrap, wrap), filter)
+                .map_err(|err| t.referencing(err))?
         }
         "checkerboard" => {
             let c0 = p
