@@ -46,12 +46,16 @@ fn img(p: &Picture, alt: &str, class: &str) -> String {
     )
 }
 
+/// Widest picture embedded in a page: larger ones are box-filtered down (the full-size PNG
+/// is written beside the page).
+pub const EMBED_MAX_WIDTH: usize = 1024;
+
 fn figure(p: &Picture, title: &str, caption: &str, legend: Option<&str>) -> String {
     format!(
         "<figure><figcaption><b>{}</b> {}</figcaption>{}{}</figure>",
         esc(title),
         caption,
-        img(p, title, "shot"),
+        img(&heatmap::thumbnail(p, EMBED_MAX_WIDTH), title, "shot"),
         legend.unwrap_or("")
     )
 }
@@ -67,12 +71,12 @@ const STYLE: &str = "body{font:14px/1.4 system-ui,sans-serif;margin:16px;color:#
 h1{font-size:20px;margin:0 0 4px}h2{font-size:16px;margin:18px 0 6px}.meta{color:#555;margin:0 0 10px}\
 .row{display:flex;flex-wrap:wrap;gap:12px;align-items:flex-start}\
 figure{margin:0;background:#fff;padding:6px;border:1px solid #ddd;border-radius:4px}\
-figcaption{font-size:12px;color:#444;margin-bottom:4px;max-width:360px}\
-img.shot{display:block;width:min(360px,30vw);height:auto;image-rendering:pixelated}\
+figcaption{font-size:12px;color:#444;margin-bottom:4px;max-width:210px}\
+img.shot{display:block;width:min(210px,17vw);height:auto;image-rendering:pixelated}\
 img.thumb{display:block;max-width:160px;height:auto;image-rendering:pixelated}\
 .legend{display:flex;align-items:center;gap:4px;font-size:11px;color:#555;margin-top:4px}\
-img.bar{width:128px;height:10px}\
-table{border-collapse:collapse;background:#fff}td,th{border:1px solid #ddd;padding:3px 7px;text-align:right}\
+img.bar{width:96px;height:10px}\
+table{border-collapse:collapse;background:#fff;font-size:13px}td,th{border:1px solid #ddd;padding:3px 5px;text-align:right}\
 th{background:#f0f0f0}td.name,th.name{text-align:left}.sw{display:inline-block;width:10px;height:10px;\
 margin-right:5px;border:1px solid #999}.note{color:#555;font-size:12px;max-width:900px}";
 
@@ -103,10 +107,10 @@ fn table(metrics: &BTreeMap<Mask, MaskMetrics>) -> String {
     for (m, v) in metrics {
         let _ = write!(
             s,
-            "<tr><td class=\"name\">{}{} <small>({})</small></td><td>{:.1} %</td>",
+            "<tr><td class=\"name\" title=\"{}\">{}{}</td><td>{:.1} %</td>",
+            esc(m.rule()),
             swatch(*m),
             m.name(),
-            esc(m.rule()),
             100.0 * v.fraction
         );
         for (name, get) in METRICS {
@@ -115,7 +119,20 @@ fn table(metrics: &BTreeMap<Mask, MaskMetrics>) -> String {
         s.push_str("</tr>");
     }
     s.push_str("</table>");
+    s.push_str(&rules());
     s
+}
+
+/// The mask rules, one line under a table.
+fn rules() -> String {
+    let r: Vec<String> = Mask::EVERY[1..]
+        .iter()
+        .map(|m| format!("{}: {}", m.name(), esc(m.rule())))
+        .collect();
+    format!(
+        "<p class=\"note\">masks from the reference's X, {}</p>",
+        r.join("; ")
+    )
 }
 
 const NOTE: &str = "<p class=\"note\">relMSE = mean (x − r)² / (r² + 0.01), MAE and RMSE on linear HDR \
@@ -153,7 +170,7 @@ pub fn pair_page(
     s.push_str(&figure(&p.reference, "reference", "tonemapped", None));
     s.push_str(&figure(&p.image, "image", "tonemapped", None));
     let diff_legend = format!(
-        "<div class=\"legend\"><span>darker −{0:.0} %</span>{1}<span>brighter +{0:.0} %</span></div>",
+        "<div class=\"legend\"><span>−{0:.0} %</span>{1}<span>+{0:.0} %</span></div>",
         100.0 * heatmap::SIGNED_SCALE,
         img(
             &heatmap::colorbar(colorous::RED_BLUE, 128, 10).mirrored(),
@@ -164,12 +181,12 @@ pub fn pair_page(
     s.push_str(&figure(
         &p.difference,
         "difference",
-        "relative luminance, (image − ref) / (ref + 0.01)",
+        "of luminance, relative: red brighter, blue darker",
         Some(&diff_legend),
     ));
     let _ = write!(
         s,
-        "<div><h2 style=\"margin-top:0\">metrics</h2>{}</div>",
+        "<div style=\"max-width:620px\"><h2 style=\"margin-top:0\">metrics</h2>{}</div>",
         table(metrics)
     );
     s.push_str("</div><h2>error maps</h2><div class=\"row\">");
@@ -180,12 +197,7 @@ pub fn pair_page(
         "LDR, tonemapped pair",
         Some(&unit),
     ));
-    s.push_str(&figure(
-        &p.hdr_flip,
-        "HDR-ꟻLIP",
-        "HDR pair, exposure sweep",
-        Some(&unit),
-    ));
+    s.push_str(&figure(&p.hdr_flip, "HDR-ꟻLIP", "HDR pair", Some(&unit)));
     s.push_str(&figure(&p.ssim, "1 − SSIM", "tonemapped pair", Some(&unit)));
     let (lo, hi) = heatmap::RELMSE_LOG_RANGE;
     s.push_str(&figure(
@@ -212,6 +224,13 @@ pub fn pair_page(
         s.push_str(&figure(m, "masks", "from the reference's X", Some(&legend)));
     }
     s.push_str("</div>");
+    if p.reference.width > EMBED_MAX_WIDTH {
+        let _ = write!(
+            s,
+            "<p class=\"note\">Pictures are shown reduced to at most {EMBED_MAX_WIDTH} pixels \
+             wide; the full-size PNGs are beside this page.</p>"
+        );
+    }
     s.push_str(NOTE);
     s.push_str("</body></html>\n");
     s
@@ -240,10 +259,10 @@ pub fn folder_page(
     for (m, a) in aggregate {
         let _ = write!(
             s,
-            "<tr><td class=\"name\">{}{} <small>({})</small></td><td>{}</td>",
+            "<tr><td class=\"name\" title=\"{}\">{}{}</td><td>{}</td>",
+            esc(m.rule()),
             swatch(*m),
             m.name(),
-            esc(m.rule()),
             a.views
         );
         for (name, _) in METRICS {
@@ -260,8 +279,10 @@ pub fn folder_page(
         }
         s.push_str("</tr>");
     }
+    s.push_str("</table>");
+    s.push_str(&rules());
     s.push_str(
-        "</table><h2>views</h2><table><tr><th class=\"name\">view</th><th>reference</th>\
+        "<h2>views</h2><table><tr><th class=\"name\">view</th><th>reference</th>\
                 <th>image</th><th>ꟻLIP</th>",
     );
     for (name, _) in METRICS {
