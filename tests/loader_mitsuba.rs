@@ -432,9 +432,21 @@ fn the_docs_table_is_the_code_table() {
 #[test]
 fn fuzz_seeds_load() {
     let dir = scratch("mts-seeds");
-    write(&dir, "box.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
-    write(&dir, "tri.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
-    write(&dir, "inc.xml", r#"<scene version="3.0.0"><bsdf type="diffuse" id="inc"/></scene>"#);
+    write(
+        &dir,
+        "box.obj",
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n",
+    );
+    write(
+        &dir,
+        "tri.ply",
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    );
+    write(
+        &dir,
+        "inc.xml",
+        r#"<scene version="3.0.0"><bsdf type="diffuse" id="inc"/></scene>"#,
+    );
     png8(&dir.join("t.png"), 1, 1, &[[128, 128, 128, 255]]);
     exr(&dir.join("env.exr"), 4, 2, |x, y| [x as f32, y as f32, 1.0]);
     for seed in std::fs::read_dir("fuzz/seeds/mitsuba_xml").unwrap() {

@@ -14,7 +14,7 @@
 use crate::imageio::{Channel, OutputError, write_bytes_atomic};
 use crate::loader::mitsuba::mapping::{self, Kind};
 use crate::scene::environment::EnvironmentKind;
-use crate::scene::{AlphaMode, Light, Material, Mesh, Scene, TexRef, Texture, WrapMode};
+use crate::scene::{AlphaMode, Light, Material, Scene, TexRef, Texture, WrapMode};
 use glam::{Mat4, Vec3, Vec4};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -81,43 +81,6 @@ fn safe_name(s: &str) -> String {
         .take(40)
         .collect();
     if t.is_empty() { "x".into() } else { t }
-}
-
-/// Binary little-endian PLY of a mesh (positions, normals and uvs when present).
-pub fn ply_bytes(m: &Mesh) -> Vec<u8> {
-    let (n, uv) = (!m.normals.is_empty(), !m.uvs.is_empty());
-    let mut h = format!(
-        "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
-        m.positions.len()
-    );
-    if n {
-        h += "property float nx\nproperty float ny\nproperty float nz\n";
-    }
-    if uv {
-        h += "property float u\nproperty float v\n";
-    }
-    h += &format!(
-        "element face {}\nproperty list uchar int vertex_indices\nend_header\n",
-        m.indices.len()
-    );
-    let mut b = h.into_bytes();
-    for i in 0..m.positions.len() {
-        let mut put = |x: f32| b.extend_from_slice(&x.to_le_bytes());
-        m.positions[i].to_array().into_iter().for_each(&mut put);
-        if n {
-            m.normals[i].to_array().into_iter().for_each(&mut put);
-        }
-        if uv {
-            m.uvs[i].to_array().into_iter().for_each(&mut put);
-        }
-    }
-    for t in &m.indices {
-        b.push(3);
-        for i in t {
-            b.extend_from_slice(&(*i as i32).to_le_bytes());
-        }
-    }
-    b
 }
 
 struct Writer<'a> {
@@ -466,7 +429,7 @@ pub fn export(
     w.lights()?;
     for (i, m) in scene.meshes.iter().enumerate() {
         let rel = format!("meshes/{i:05}_{}.ply", safe_name(&m.name));
-        write_bytes_atomic(&out.join(&rel), &ply_bytes(m))?;
+        write_bytes_atomic(&out.join(&rel), &super::ply::ply_bytes(m))?;
         if !m.tangents.is_empty() || !m.uvs1.is_empty() {
             w.note(format!(
                 "mesh `{}`: tangents and the second UV set are not exported",

@@ -6,3 +6,4 @@
 //! `crate::scene` and writes through `crate::imageio`; nothing below it depends on it.
 
 pub mod mitsuba;
+pub mod ply;

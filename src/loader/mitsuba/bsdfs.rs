@@ -117,7 +117,6 @@ fn set_rough_metal(
     if rt.is_none() && mt.is_none() {
         return;
     }
-    let (rc, mc) = (m.roughness, m.metallic);
     let name = format!("{}_roughness_metallic", m.name);
     let t = textures::combine(ctx, &name, rt.as_ref(), mt.as_ref(), |a, b| {
         let r = a.map_or(1.0, |t| {
@@ -127,7 +126,6 @@ fn set_rough_metal(
         let mm = b.map_or(1.0, textures::luminance);
         Vec4::new(0.0, r.clamp(0.0, 1.0), mm.clamp(0.0, 1.0), 1.0)
     });
-    let _ = (rc, mc);
     m.metallic_roughness_tex = Some(t);
 }
 
@@ -145,7 +143,6 @@ pub fn convert(ctx: &mut Ctx, e: &Elem, name: &str) -> Result<Material, LoadErro
             "BSDF `{ty}` is not supported (see docs/mitsuba.md); ignoring it would change the picture"
         ))
     })?;
-    ctx.met(ty, entry.exactness);
     let nested = |ctx: &mut Ctx| -> Result<Material, LoadError> {
         let inner: Vec<&Elem> = e
             .children

@@ -60,8 +60,6 @@ impl<'a> Ctx<'a> {
             .or_insert_with(|| note.to_string());
     }
 
-    pub fn met(&mut self, _plugin: &str, _x: mapping::Exactness) {}
-
     /// Warn about the parameters of `p` nobody read.
     pub fn unused(&mut self, p: &Props, kind: &str) {
         let u = p.unused();

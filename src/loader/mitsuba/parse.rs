@@ -62,8 +62,15 @@ impl Elem {
     pub fn referencing(&self, err: LoadError) -> LoadError {
         let by = Some(PathBuf::from(self.at()));
         match err {
-            LoadError::NotFound { path, .. } => LoadError::NotFound { path, referenced_by: by },
-            LoadError::Io { path, source, .. } => LoadError::Io { path, referenced_by: by, source },
+            LoadError::NotFound { path, .. } => LoadError::NotFound {
+                path,
+                referenced_by: by,
+            },
+            LoadError::Io { path, source, .. } => LoadError::Io {
+                path,
+                referenced_by: by,
+                source,
+            },
             other => other,
         }
     }

@@ -11,7 +11,7 @@ use super::parse::Elem;
 use super::props::Props;
 use crate::loader::error::LoadError;
 use crate::scene::Camera;
-use glam::{Mat4, Vec3};
+use glam::Mat4;
 
 /// Mitsuba's default film size.
 pub const DEFAULT_FILM: (u32, u32) = (768, 576);
@@ -194,7 +194,6 @@ pub fn add(ctx: &mut Ctx, e: &Elem) -> Result<Option<u32>, LoadError> {
         width: w,
         height: h,
     });
-    let _ = Vec3::ZERO;
     ctx.unused(&p, "sensor");
     Ok(spp)
 }
