@@ -155,7 +155,9 @@ struct RenderArgs {
     /// Render the image only, without the intrinsic buffers.
     #[arg(long)]
     no_x: bool,
-    /// Integrator: `path` (NEE + MIS) or `naive` (BSDF sampling only, a cross-check).
+    /// Integrator: `path` (NEE + MIS), `wavefront` (the same path tracer scheduled as
+    /// batches of paths through stages; the same samples) or `naive` (BSDF sampling only, a
+    /// cross-check).
     #[arg(long, value_enum, default_value_t = Integrator::Path)]
     integrator: Integrator,
     /// Random numbers: `sobol` (Owen-scrambled Sobol pairs, lower error) or `independent`.

@@ -6,8 +6,8 @@
 
 mod support;
 
-use epbr::render::RenderSettings;
 use epbr::render::film::Film;
+use epbr::render::{Integrator, RenderSettings};
 use epbr::scene::texture::Filter;
 use epbr::scene::{Environment, Material, Scene, TexRef, Texture, WrapMode};
 use glam::{Vec3, Vec4};
@@ -258,10 +258,22 @@ fn describe(film: &Film, i: usize) -> String {
 
 #[test]
 fn identity_pixel_centre_cornell_box_every_pixel() {
+    for integrator in [Integrator::Path, Integrator::Wavefront] {
+        identity_pixel_centre_cornell_box_with(integrator);
+    }
+}
+
+fn identity_pixel_centre_cornell_box_with(integrator: Integrator) {
     let sc = cornell_box();
-    let film = render_with_ids(&sc, &pixel_centre_settings(64, 64, 8, 6));
+    let s = RenderSettings {
+        integrator,
+        ..pixel_centre_settings(64, 64, 8, 6)
+    };
+    let film = render_with_ids(&sc, &s);
     let (worst, wi, bad, n) = identity_stats(&film, 0..film.pixels.len());
-    eprintln!("cornell box, pixel centre: max relative identity error {worst:.3e} over {n} pixels");
+    eprintln!(
+        "cornell box, pixel centre, {integrator:?}: max relative identity error {worst:.3e} over {n} pixels"
+    );
     assert_eq!(
         bad,
         0,
@@ -279,8 +291,18 @@ fn identity_pixel_centre_cornell_box_every_pixel() {
 
 #[test]
 fn identity_pixel_centre_mixed_materials_every_pixel() {
+    for integrator in [Integrator::Path, Integrator::Wavefront] {
+        identity_pixel_centre_mixed_materials_with(integrator);
+    }
+}
+
+fn identity_pixel_centre_mixed_materials_with(integrator: Integrator) {
     let sc = mixed_scene();
-    let film = render_with_ids(&sc, &pixel_centre_settings(72, 64, 8, 6));
+    let s = RenderSettings {
+        integrator,
+        ..pixel_centre_settings(72, 64, 8, 6)
+    };
+    let film = render_with_ids(&sc, &s);
     // Every material of the scene is visible, so every kind of surface is checked.
     for m in 0..mat::COUNT as u32 {
         let count = film.material_id.iter().filter(|&&id| id == m + 1).count();

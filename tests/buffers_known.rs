@@ -89,29 +89,35 @@ fn e_under_uniform_sky_equals_sky_radiance() {
             camera(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.3, 0.0, -0.5), 50.0),
             Some(Vec3::splat(sky)),
         );
-        let film = render(
-            &sc,
-            &RenderSettings {
-                spp: 16,
-                max_depth: 4,
-                width: 24,
-                height: 24,
-                ..Default::default()
-            },
-        );
-        // Grey scene: the three channels are the same estimate, so one is tested (three would
-        // count each pixel thrice and shrink the standard error by sqrt(3)).
-        let e: Vec<f64> = film
-            .pixels
-            .iter()
-            .filter(|p| p.alpha() == 1.0)
-            .map(|p| p.x_mean()[off::E + 1] as f64)
-            .collect();
-        assert_near(
-            &e,
-            sky as f64,
-            &format!("E of {name} (r = {})", sc.materials[0].roughness),
-        );
+        for integrator in [Integrator::Path, Integrator::Wavefront] {
+            let film = render(
+                &sc,
+                &RenderSettings {
+                    spp: 16,
+                    max_depth: 4,
+                    width: 24,
+                    height: 24,
+                    integrator,
+                    ..Default::default()
+                },
+            );
+            // Grey scene: the three channels are the same estimate, so one is tested (three
+            // would count each pixel thrice and shrink the standard error by sqrt(3)).
+            let e: Vec<f64> = film
+                .pixels
+                .iter()
+                .filter(|p| p.alpha() == 1.0)
+                .map(|p| p.x_mean()[off::E + 1] as f64)
+                .collect();
+            assert_near(
+                &e,
+                sky as f64,
+                &format!(
+                    "E of {name} (r = {}), {integrator:?}",
+                    sc.materials[0].roughness
+                ),
+            );
+        }
     }
 }
 

@@ -1,4 +1,4 @@
-//! Known-answer scenes for both integrators: each converges to a number we can write down.
+//! Known-answer scenes for every integrator: each converges to a number we can write down.
 
 mod support;
 
@@ -48,7 +48,7 @@ fn closed_sphere_scene() -> epbr::scene::Scene {
 #[test]
 fn closed_emitting_sphere_converges_to_geometric_series() {
     let scene = closed_sphere_scene();
-    for integrator in [Integrator::Path, Integrator::Naive] {
+    for integrator in [Integrator::Path, Integrator::Wavefront, Integrator::Naive] {
         for depth in [1u32, 2, 3, 5, 8] {
             let expected = 1.0 - 0.5f64.powi(depth as i32);
             let s = RenderSettings {
@@ -77,9 +77,14 @@ fn closed_emitting_sphere_converges_to_geometric_series() {
 #[test]
 fn closed_sphere_with_russian_roulette_and_pixel_centre() {
     let scene = closed_sphere_scene();
-    for pixel_center in [false, true] {
+    for (pixel_center, integrator) in [
+        (false, Integrator::Path),
+        (true, Integrator::Path),
+        (false, Integrator::Wavefront),
+    ] {
         let s = RenderSettings {
             pixel_center,
+            integrator,
             want_x: false,
             ..settings(128, 12)
         };
@@ -87,7 +92,7 @@ fn closed_sphere_with_russian_roulette_and_pixel_centre() {
         assert_converges(
             &film,
             1.0 - 0.5f64.powi(12),
-            &format!("rr pixel_center={pixel_center}"),
+            &format!("rr pixel_center={pixel_center} {integrator:?}"),
         );
     }
 }
@@ -125,7 +130,7 @@ fn smooth_glass_pane_in_white_furnace_is_one() {
     glass.transmission = 1.0;
     glass.roughness = 0.0;
     glass.specular = 1.0;
-    for integrator in [Integrator::Path, Integrator::Naive] {
+    for integrator in [Integrator::Path, Integrator::Wavefront, Integrator::Naive] {
         let sc = scene(
             vec![wall_quad(10.0, 0.0, 0)],
             vec![glass.clone()],
@@ -158,7 +163,7 @@ fn smooth_glass_pane_in_white_furnace_is_one() {
 #[test]
 fn lambert_plane_under_uniform_sky_is_albedo_times_sky() {
     let sky = 2.0;
-    for integrator in [Integrator::Path, Integrator::Naive] {
+    for integrator in [Integrator::Path, Integrator::Wavefront, Integrator::Naive] {
         let sc = scene(
             vec![floor_quad(100.0, 0)],
             vec![lambert(0.6)],
@@ -241,7 +246,7 @@ fn direct_light_through_a_pane_at_the_depth_limit() {
         Some(Vec3::ONE),
     );
     let expected = 0.5 * (1.0 - 0.04) * (1.0 - 1.0 / 21.0);
-    for integrator in [Integrator::Path, Integrator::Naive] {
+    for integrator in [Integrator::Path, Integrator::Wavefront, Integrator::Naive] {
         let s = RenderSettings {
             integrator,
             want_x: false,

@@ -75,8 +75,9 @@ fn render_and_interrupt(
 
 #[test]
 fn interrupted_render_resumes_to_the_same_image() {
-    // With the buffers (their sums are in the checkpoint) and without (they are not).
-    for extra in [&[][..], &["--no-x"][..]] {
+    // With the buffers (their sums are in the checkpoint) and without (they are not), and
+    // with the wavefront integrator.
+    for extra in [&[][..], &["--no-x"][..], &["--integrator", "wavefront"][..]] {
         let tmp = std::env::temp_dir().join(format!(
             "epbr_resume_{}_{}",
             std::process::id(),
@@ -117,7 +118,7 @@ fn interrupted_render_resumes_to_the_same_image() {
             read(&part.join("beauty.exr")) == read(&full.join("beauty.exr")),
             "resumed beauty differs {extra:?}"
         );
-        if extra.is_empty() {
+        if !extra.contains(&"--no-x") {
             assert!(
                 read(&part.join("x.exr")) == read(&full.join("x.exr")),
                 "resumed buffers differ"
@@ -201,19 +202,22 @@ fn bad_command_lines_are_errors_not_panics() {
 #[test]
 fn image_is_bit_identical_for_any_thread_count() {
     let tmp = std::env::temp_dir().join(format!("epbr_threads_{}", std::process::id()));
-    let mut images = Vec::new();
-    for threads in ["1", "2", "3"] {
-        let out = tmp.join(threads);
-        let mut args = render_args(&out, 8);
-        let i = args.iter().position(|a| a == "--threads").unwrap();
-        args[i + 1] = threads.to_string();
-        assert!(epbr().args(&args).status().unwrap().success());
-        images.push((read(&out.join("beauty.exr")), read(&out.join("x.exr"))));
+    for integrator in ["path", "wavefront"] {
+        let mut images = Vec::new();
+        for threads in ["1", "2", "3"] {
+            let out = tmp.join(integrator).join(threads);
+            let mut args = render_args(&out, 8);
+            let i = args.iter().position(|a| a == "--threads").unwrap();
+            args[i + 1] = threads.to_string();
+            args.extend(["--integrator".to_string(), integrator.to_string()]);
+            assert!(epbr().args(&args).status().unwrap().success());
+            images.push((read(&out.join("beauty.exr")), read(&out.join("x.exr"))));
+        }
+        assert!(
+            images.windows(2).all(|w| w[0] == w[1]),
+            "{integrator}: images differ between thread counts"
+        );
     }
-    assert!(
-        images.windows(2).all(|w| w[0] == w[1]),
-        "images differ between thread counts"
-    );
     let _ = std::fs::remove_dir_all(&tmp);
 }
 

@@ -83,7 +83,7 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         sampler: job.sampler,
         accel: job.backend,
         pixel_center: job.pixel_center,
-        want_x: !job.no_x && job.integrator == Integrator::Path,
+        want_x: !job.no_x && job.integrator != Integrator::Naive,
         x_extra: job.x_extra.clone(),
         ..d
     };

@@ -234,7 +234,11 @@ impl Bsdf {
         if !Self::valid_wo(wo) || !wi.is_finite() {
             return 0.0;
         }
-        let p = self.lobe_probabilities(wo);
+        self.pdf_with(&self.lobe_probabilities(wo), wo, wi)
+    }
+
+    /// [`Bsdf::pdf`] with the selection probabilities for this `wo` already at hand.
+    fn pdf_with(&self, p: &LobeProbabilities, wo: Vec3, wi: Vec3) -> f32 {
         let smooth = self.is_smooth();
         if wi.z > 0.0 {
             let mut pdf = p.diffuse * diffuse::pdf(wi);
@@ -302,7 +306,11 @@ impl Bsdf {
             Lobe::Specular => specular::sample(self.alpha, wo, u)?,
             Lobe::Transmission => transmission::sample(self.alpha_t, wo, u)?,
         };
-        let pdf = self.pdf(wo, wi);
+        let pdf = if wi.is_finite() {
+            self.pdf_with(&p, wo, wi)
+        } else {
+            0.0
+        };
         if !(pdf > 0.0) || !pdf.is_finite() {
             return None;
         }

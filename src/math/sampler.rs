@@ -12,27 +12,37 @@
 //!   estimates stay unbiased. Pairs are padded independently (no high-dimensional Sobol
 //!   matrices needed).
 
+use super::simd::U32s;
+
 /// A 32-bit integer hash with good avalanche (the "lowbias32" constants of Chris Wellons'
 /// hash prospector).
 #[inline]
-pub fn hash_u32(mut x: u32) -> u32 {
-    x ^= x >> 16;
-    x = x.wrapping_mul(0x7feb_352d);
-    x ^= x >> 15;
-    x = x.wrapping_mul(0x846c_a68b);
-    x ^= x >> 16;
-    x
+pub fn hash_u32(x: u32) -> u32 {
+    hash_lanes(x)
+}
+
+/// [`hash_u32`] of every lane.
+#[inline(always)]
+pub fn hash_lanes<U: U32s>(x: U) -> U {
+    let x = x.xor(x.shr::<16>()).mul(U::splat(0x7feb_352d));
+    let x = x.xor(x.shr::<15>()).mul(U::splat(0x846c_a68b));
+    x.xor(x.shr::<16>())
 }
 
 /// Hash of several words, order-sensitive.
 #[inline]
 pub fn hash_combine(seed: u32, v: u32) -> u32 {
-    hash_u32(
-        seed ^ v
-            .wrapping_add(0x9e37_79b9)
-            .wrapping_add(seed << 6)
-            .wrapping_add(seed >> 2),
-    )
+    hash_combine_lanes(seed, v)
+}
+
+/// [`hash_combine`] of every lane.
+#[inline(always)]
+pub fn hash_combine_lanes<U: U32s>(seed: U, v: U) -> U {
+    let mixed = v
+        .add(U::splat(0x9e37_79b9))
+        .add(seed.shl::<6>())
+        .add(seed.shr::<2>());
+    hash_lanes(seed.xor(mixed))
 }
 
 /// A u32 mapped to [0, 1): the top 24 bits, so the result is never 1.0.
@@ -91,6 +101,20 @@ const SOBOL1_TABLES: [[u32; 256]; 4] = {
     t
 };
 
+/// `sobol_dim1(i).reverse_bits()`, computed directly: bit j of the reversed direction number
+/// v_k is C(k, j) mod 2 (v_k = (1 + x)^k over GF(2) in reversed bits), which is 1 exactly when
+/// the bits of j are a subset of those of k (Lucas), so the reversed value is the subset
+/// transform "XOR over all supersets" of the index's bits: five shift-mask-XOR steps, no
+/// tables (so it vectorises).
+#[inline(always)]
+fn sobol_dim1_reversed<U: U32s>(i: U) -> U {
+    let y = i.xor(i.shr::<1>().and(U::splat(0x5555_5555)));
+    let y = y.xor(y.shr::<2>().and(U::splat(0x3333_3333)));
+    let y = y.xor(y.shr::<4>().and(U::splat(0x0f0f_0f0f)));
+    let y = y.xor(y.shr::<8>().and(U::splat(0x00ff_00ff)));
+    y.xor(y.shr::<16>().and(U::splat(0x0000_ffff)))
+}
+
 /// Second dimension of the Sobol sequence.
 #[inline]
 pub fn sobol_dim1(i: u32) -> u32 {
@@ -102,14 +126,13 @@ pub fn sobol_dim1(i: u32) -> u32 {
 
 /// The hash-based Laine-Karras permutation (Burley 2020, with Vegdahl's constants): an
 /// approximately nested-uniform scramble of the bits above each bit.
-#[inline]
-fn laine_karras(mut x: u32, seed: u32) -> u32 {
-    x = x.wrapping_add(seed);
-    x ^= x.wrapping_mul(0x6c50_b47c);
-    x ^= x.wrapping_mul(0xb82f_1e52);
-    x ^= x.wrapping_mul(0xc7af_e638);
-    x ^= x.wrapping_mul(0x8d22_f6e6);
-    x
+#[inline(always)]
+fn laine_karras<U: U32s>(x: U, seed: U) -> U {
+    let x = x.add(seed);
+    let x = x.xor(x.mul(U::splat(0x6c50_b47c)));
+    let x = x.xor(x.mul(U::splat(0xb82f_1e52)));
+    let x = x.xor(x.mul(U::splat(0xc7af_e638)));
+    x.xor(x.mul(U::splat(0x8d22_f6e6)))
 }
 
 /// Owen scrambling of a 32-bit fixed-point value in [0, 1).
@@ -147,27 +170,32 @@ impl Sampler {
         }
     }
 
-    /// The shuffled sample index and the scramble key of the dimension pair at `dim`.
-    #[inline]
+    #[cfg(test)]
     fn sobol_index(&self, dim: u32) -> (u32, u32) {
-        let k = hash_combine(self.pixel_key, dim);
-        (owen_scramble(self.sample, k), k)
+        sobol_index(self.pixel_key, self.sample, dim)
     }
 
-    /// First coordinate of the pair at `dim` (a scrambled van der Corput point).
-    #[inline]
+    #[cfg(test)]
     fn sobol_x(&self, dim: u32) -> u32 {
-        let (index, k) = self.sobol_index(dim);
-        owen_scramble(index.reverse_bits(), hash_u32(k ^ 0x5bd1_e995))
+        sobol_x(self.pixel_key, self.sample, dim)
     }
 
-    /// The Sobol point of dimension pair starting at `dim`, both coordinates as fixed point.
-    #[inline]
+    #[cfg(test)]
     fn sobol_pair(&self, dim: u32) -> (u32, u32) {
-        let (index, k) = self.sobol_index(dim);
-        let x = owen_scramble(index.reverse_bits(), hash_u32(k ^ 0x5bd1_e995));
-        let y = owen_scramble(sobol_dim1(index), hash_u32(k ^ 0x27d4_eb2f));
-        (x, y)
+        sobol_pair(self.pixel_key, self.sample, dim)
+    }
+
+    /// The stream's kind and state (key, pixel key, sample, next dimension), for drawing
+    /// many streams' numbers at once ([`draw_1d`], [`draw_2d`]).
+    #[inline]
+    pub fn state(&self) -> (SamplerKind, [u32; 4]) {
+        (self.kind, [self.key, self.pixel_key, self.sample, self.dim])
+    }
+
+    /// Move past `n` dimensions drawn elsewhere (by [`draw_1d`] / [`draw_2d`]).
+    #[inline]
+    pub fn skip(&mut self, n: u32) {
+        self.dim += n;
     }
 
     /// Restart at a given dimension (for replaying a sample from a known point).
@@ -177,27 +205,66 @@ impl Sampler {
 
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        let v = match self.kind {
-            SamplerKind::Independent => hash_combine(self.key, self.dim),
-            SamplerKind::Sobol => self.sobol_x(self.dim),
-        };
+        let v = draw_1d(self.kind, self.key, self.pixel_key, self.sample, self.dim);
         self.dim += 1;
         u32_to_unit(v)
     }
 
     #[inline]
     pub fn next_2d(&mut self) -> glam::Vec2 {
-        match self.kind {
-            SamplerKind::Independent => {
-                let x = self.next_1d();
-                glam::Vec2::new(x, self.next_1d())
-            }
-            SamplerKind::Sobol => {
-                let (x, y) = self.sobol_pair(self.dim);
-                self.dim += 2;
-                glam::Vec2::new(u32_to_unit(x), u32_to_unit(y))
-            }
-        }
+        let (x, y) = draw_2d(self.kind, self.key, self.pixel_key, self.sample, self.dim);
+        self.dim += 2;
+        glam::Vec2::new(u32_to_unit(x), u32_to_unit(y))
+    }
+}
+
+/// The shuffled sample index and the scramble key of the dimension pair at `dim`.
+#[inline(always)]
+fn sobol_index<U: U32s>(pixel_key: U, sample: U, dim: U) -> (U, U) {
+    let k = hash_combine_lanes(pixel_key, dim);
+    let index = laine_karras(sample.reverse_bits(), k).reverse_bits();
+    (index, k)
+}
+
+/// First coordinate of the pair at `dim` (a scrambled van der Corput point):
+/// `owen_scramble(index.reverse_bits(), ..)`, whose two reversals cancel.
+#[inline(always)]
+fn sobol_x<U: U32s>(pixel_key: U, sample: U, dim: U) -> U {
+    let (index, k) = sobol_index(pixel_key, sample, dim);
+    laine_karras(index, hash_lanes(k.xor(U::splat(0x5bd1_e995)))).reverse_bits()
+}
+
+/// The Sobol point of the dimension pair at `dim`, both coordinates as fixed point:
+/// `owen_scramble` of `index.reverse_bits()` and of `sobol_dim1(index)`, with the reversals
+/// folded into the operands.
+#[inline(always)]
+fn sobol_pair<U: U32s>(pixel_key: U, sample: U, dim: U) -> (U, U) {
+    let (index, k) = sobol_index(pixel_key, sample, dim);
+    let x = laine_karras(index, hash_lanes(k.xor(U::splat(0x5bd1_e995)))).reverse_bits();
+    let ky = hash_lanes(k.xor(U::splat(0x27d4_eb2f)));
+    let y = laine_karras(sobol_dim1_reversed(index), ky).reverse_bits();
+    (x, y)
+}
+
+/// What [`Sampler::next_1d`] draws at dimension `dim`, as fixed point (see [`u32_to_unit`]),
+/// for one stream or several lanes of streams (their [`Sampler::state`]s) at once.
+#[inline(always)]
+pub fn draw_1d<U: U32s>(kind: SamplerKind, key: U, pixel_key: U, sample: U, dim: U) -> U {
+    match kind {
+        SamplerKind::Independent => hash_combine_lanes(key, dim),
+        SamplerKind::Sobol => sobol_x(pixel_key, sample, dim),
+    }
+}
+
+/// What [`Sampler::next_2d`] draws at dimension `dim`, like [`draw_1d`].
+#[inline(always)]
+pub fn draw_2d<U: U32s>(kind: SamplerKind, key: U, pixel_key: U, sample: U, dim: U) -> (U, U) {
+    match kind {
+        SamplerKind::Independent => (
+            hash_combine_lanes(key, dim),
+            hash_combine_lanes(key, dim.add(U::splat(1))),
+        ),
+        SamplerKind::Sobol => sobol_pair(pixel_key, sample, dim),
     }
 }
 
@@ -228,12 +295,79 @@ mod tests {
     fn sobol_table_matches_bitwise() {
         for i in [0u32, 1, 2, 3, 255, 256, 12345, 0xdead_beef, u32::MAX] {
             assert_eq!(sobol_dim1(i), sobol_dim1_bitwise(i));
+            assert_eq!(sobol_dim1_reversed(i), sobol_dim1_bitwise(i).reverse_bits());
+        }
+        // The folded reversals give the definition's bits.
+        let s = Sampler::with_kind(SamplerKind::Sobol, 9, 4321, 77);
+        for dim in [0u32, 2, 7, 40] {
+            let (index, k) = s.sobol_index(dim);
+            let x = owen_scramble(index.reverse_bits(), hash_u32(k ^ 0x5bd1_e995));
+            let y = owen_scramble(sobol_dim1(index), hash_u32(k ^ 0x27d4_eb2f));
+            assert_eq!(s.sobol_pair(dim), (x, y));
+            assert_eq!(s.sobol_x(dim), x);
         }
         // The first points of the sequence's second dimension: 0, 1/2, 3/4, 1/4.
         let f: Vec<f64> = (0..4)
             .map(|i| sobol_dim1(i) as f64 / 4294967296.0)
             .collect();
         assert_eq!(f, vec![0.0, 0.5, 0.75, 0.25]);
+    }
+
+    /// Lanes of streams draw what each stream draws alone, for both kinds, and the direct
+    /// reversed second dimension equals the bitwise definition everywhere we look.
+    #[test]
+    fn lanes_draw_what_each_stream_draws() {
+        for i in (0..200_000u32).map(|i| i.wrapping_mul(0x9e37_79b9)) {
+            assert_eq!(
+                sobol_dim1_reversed(i),
+                sobol_dim1_bitwise(i).reverse_bits(),
+                "{i}"
+            );
+        }
+        for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
+            let st: Vec<[u32; 4]> = (0..64)
+                .map(|k| {
+                    let mut s = Sampler::with_kind(kind, 5, 1000 + 37 * k, k % 7);
+                    s.skip(k % 11);
+                    s.state().1
+                })
+                .collect();
+            let col = |c: usize| st.iter().map(|s| s[c]).collect::<Vec<u32>>();
+            let (key, pk, smp, dim) = (col(0), col(1), col(2), col(3));
+            fn lanes<U: crate::math::simd::U32s>(kind: SamplerKind, c: [&[u32]; 4]) -> Vec<u32> {
+                let mut out = vec![0; 3 * c[0].len()];
+                for l in (0..c[0].len()).step_by(U::LANES) {
+                    let [k, p, s, d] = c.map(|v| U::load(&v[l..]));
+                    draw_1d(kind, k, p, s, d).store(&mut out[l..]);
+                    let (x, y) = draw_2d(kind, k, p, s, d);
+                    x.store(&mut out[c[0].len() + l..]);
+                    y.store(&mut out[2 * c[0].len() + l..]);
+                }
+                out
+            }
+            let c = [&key[..], &pk, &smp, &dim];
+            let want = lanes::<u32>(kind, c);
+            for (i, s) in st.iter().enumerate() {
+                let mut smp = Sampler::with_kind(kind, 0, 0, 0);
+                (smp.key, smp.pixel_key, smp.sample, smp.dim) = (s[0], s[1], s[2], s[3]);
+                assert_eq!(u32_to_unit(want[i]), smp.clone().next_1d());
+                let v = smp.next_2d();
+                assert_eq!(
+                    (u32_to_unit(want[64 + i]), u32_to_unit(want[128 + i])),
+                    (v.x, v.y)
+                );
+            }
+            assert_eq!(lanes::<crate::math::simd::PortableU>(kind, c), want);
+            #[cfg(target_arch = "x86_64")]
+            if crate::math::simd::Isa::detect() == crate::math::simd::Isa::Avx2 {
+                #[target_feature(enable = "avx2,fma")]
+                fn avx(kind: SamplerKind, c: [&[u32]; 4]) -> Vec<u32> {
+                    lanes::<crate::math::simd::Avx2U>(kind, c)
+                }
+                // SAFETY: AVX2 and FMA were detected.
+                assert_eq!(unsafe { avx(kind, c) }, want);
+            }
+        }
     }
 
     #[test]

@@ -14,6 +14,7 @@ pub mod naive;
 pub mod path;
 pub mod shadow;
 pub mod surface;
+pub mod wavefront;
 pub mod world;
 
 use crate::math::sampler::{Sampler, SamplerKind};
@@ -42,6 +43,9 @@ pub enum Integrator {
     Path,
     /// BSDF sampling only (a cross-check; cannot find point or directional lights).
     Naive,
+    /// The path tracer scheduled as a wavefront: batches of paths through stages
+    /// (`render::wavefront`); the same samples as `path`.
+    Wavefront,
 }
 
 /// Everything that decides the pixels of a render (written into each output's metadata).
@@ -111,7 +115,7 @@ impl RenderSettings {
         self.want_x && self.x_extra.contains(&XExtra::Mirror)
     }
 
-    fn path_settings(&self) -> PathSettings {
+    pub(crate) fn path_settings(&self) -> PathSettings {
         PathSettings {
             max_depth: self.max_depth.max(1),
             rr_depth: self.rr_depth,
@@ -123,7 +127,7 @@ impl RenderSettings {
 }
 
 /// Salt of the independent stream used by the B (background) paths.
-const B_STREAM: u32 = 0xB0B0_1234;
+pub(crate) const B_STREAM: u32 = 0xB0B0_1234;
 
 /// Accumulate samples `[s0, s1)` of every pixel into `film`; `progress(rows_done)` is called
 /// as rows finish (from worker threads).
@@ -136,6 +140,9 @@ pub fn render_pass(
     s1: u32,
     progress: &(dyn Fn(u64) + Sync),
 ) {
+    if settings.integrator == Integrator::Wavefront {
+        return wavefront::render_pass(world, rays, settings, film, s0, s1, progress);
+    }
     let ps = settings.path_settings();
     let w = film.width as usize;
     film.pixels
@@ -171,6 +178,7 @@ pub fn render_pass(
                                 &mut bs,
                             )
                         }
+                        Integrator::Wavefront => unreachable!("dispatched above"),
                         Integrator::Naive => buffers::SampleRecord {
                             beauty: naive::radiance(world, &ps, ray, &mut sampler),
                             ..Default::default()

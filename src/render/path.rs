@@ -136,7 +136,7 @@ fn direct(world: &World, sh: &Shading, wo: Vec3, sampler: &mut Sampler) -> Optio
 
 /// Emission found by a ray from `prev`, MIS-weighted.
 #[inline]
-fn emission_weight(world: &World, sh: &Shading, prev: Prev) -> f32 {
+pub fn emission_weight(world: &World, sh: &Shading, prev: Prev) -> f32 {
     match prev {
         Prev::Camera | Prev::Delta => 1.0,
         Prev::Vertex { p, pdf } => {

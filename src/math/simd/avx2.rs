@@ -1,6 +1,6 @@
 //! The AVX2 implementation of [`F32x8`]: one `__m256` register.
 
-use super::F32x8;
+use super::{F32x8, U32s};
 use std::arch::x86_64::*;
 
 #[derive(Clone, Copy, Debug)]
@@ -81,5 +81,75 @@ unsafe impl F32x8 for Avx2 {
     #[inline(always)]
     fn bits(m: __m256) -> u32 {
         unsafe { _mm256_movemask_ps(m) as u32 }
+    }
+}
+
+/// Eight u32 lanes in one `__m256i`.
+#[derive(Clone, Copy, Debug)]
+pub struct Avx2U(__m256i);
+
+// SAFETY: as for `Avx2`.
+unsafe impl U32s for Avx2U {
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn splat(v: u32) -> Self {
+        Avx2U(unsafe { _mm256_set1_epi32(v as i32) })
+    }
+    #[inline(always)]
+    fn load(a: &[u32]) -> Self {
+        assert!(a.len() >= 8);
+        Avx2U(unsafe { _mm256_loadu_si256(a.as_ptr() as *const __m256i) })
+    }
+    #[inline(always)]
+    fn store(self, a: &mut [u32]) {
+        assert!(a.len() >= 8);
+        unsafe { _mm256_storeu_si256(a.as_mut_ptr() as *mut __m256i, self.0) }
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Avx2U(unsafe { _mm256_add_epi32(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Avx2U(unsafe { _mm256_mullo_epi32(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn xor(self, o: Self) -> Self {
+        Avx2U(unsafe { _mm256_xor_si256(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn and(self, o: Self) -> Self {
+        Avx2U(unsafe { _mm256_and_si256(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn shr<const N: i32>(self) -> Self {
+        Avx2U(unsafe { _mm256_srli_epi32::<N>(self.0) })
+    }
+    #[inline(always)]
+    fn shl<const N: i32>(self) -> Self {
+        Avx2U(unsafe { _mm256_slli_epi32::<N>(self.0) })
+    }
+    #[inline(always)]
+    fn reverse_bits(self) -> Self {
+        // Reverse the bits of each byte with two nibble lookups, then the bytes of each lane.
+        unsafe {
+            let rev_nibble = _mm256_setr_epi8(
+                0x0, 0x8, 0x4, 0xc, 0x2, 0xa, 0x6, 0xe, 0x1, 0x9, 0x5, 0xd, 0x3, 0xb, 0x7,
+                0xf, //
+                0x0, 0x8, 0x4, 0xc, 0x2, 0xa, 0x6, 0xe, 0x1, 0x9, 0x5, 0xd, 0x3, 0xb, 0x7, 0xf,
+            );
+            let low = _mm256_set1_epi8(0x0f);
+            let lo = _mm256_and_si256(self.0, low);
+            let hi = _mm256_and_si256(_mm256_srli_epi16::<4>(self.0), low);
+            let bytes = _mm256_or_si256(
+                _mm256_slli_epi16::<4>(_mm256_shuffle_epi8(rev_nibble, lo)),
+                _mm256_shuffle_epi8(rev_nibble, hi),
+            );
+            let swap = _mm256_setr_epi8(
+                3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12, //
+                3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12,
+            );
+            Avx2U(_mm256_shuffle_epi8(bytes, swap))
+        }
     }
 }

@@ -1,5 +1,7 @@
-//! Eight f32 lanes behind one small trait ([`F32x8`]), with an AVX2 implementation chosen at
-//! run time and a portable one that runs everywhere. Code that wants SIMD is written once,
+//! Eight f32 lanes behind one small trait ([`F32x8`]), and integer lanes behind another
+//! ([`U32s`], which plain `u32` implements too, so integer code such as the sampler's hashes
+//! is written once for one stream and for eight), with an AVX2 implementation chosen at run
+//! time and a portable one that runs everywhere. Code that wants SIMD is written once,
 //! generic over `F32x8` and `#[inline(always)]`, and instantiated twice: inside a
 //! `#[target_feature(enable = "avx2,fma")]` function for [`Avx2`], and plainly for
 //! [`Portable`] ([`Isa::detect`] says which one may run). Both implementations give the same
@@ -13,8 +15,8 @@ mod avx2;
 mod portable;
 
 #[cfg(target_arch = "x86_64")]
-pub use avx2::Avx2;
-pub use portable::Portable;
+pub use avx2::{Avx2, Avx2U};
+pub use portable::{Portable, PortableU};
 
 /// The instruction sets the SIMD code has paths for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -66,6 +68,74 @@ pub unsafe trait F32x8: Copy {
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     /// Bit i is lane i's mask.
     fn bits(m: Self::Mask) -> u32;
+}
+
+/// Unsigned 32-bit integers with wrapping arithmetic: one (`u32`) or several lanes.
+///
+/// # Safety
+/// As for [`F32x8`]: an implementor for an extension may only be reached through
+/// [`Isa::detect`].
+pub unsafe trait U32s: Copy {
+    /// Number of lanes.
+    const LANES: usize;
+    fn splat(v: u32) -> Self;
+    /// Lanes from a slice of at least `LANES` values.
+    fn load(a: &[u32]) -> Self;
+    /// Store into a slice of at least `LANES` values.
+    fn store(self, a: &mut [u32]);
+    fn add(self, o: Self) -> Self;
+    /// The low 32 bits of the product.
+    fn mul(self, o: Self) -> Self;
+    fn xor(self, o: Self) -> Self;
+    fn and(self, o: Self) -> Self;
+    fn shr<const N: i32>(self) -> Self;
+    fn shl<const N: i32>(self) -> Self;
+    fn reverse_bits(self) -> Self;
+}
+
+// SAFETY: plain Rust.
+unsafe impl U32s for u32 {
+    const LANES: usize = 1;
+    #[inline(always)]
+    fn splat(v: u32) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn load(a: &[u32]) -> Self {
+        a[0]
+    }
+    #[inline(always)]
+    fn store(self, a: &mut [u32]) {
+        a[0] = self;
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        self.wrapping_add(o)
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        self.wrapping_mul(o)
+    }
+    #[inline(always)]
+    fn xor(self, o: Self) -> Self {
+        self ^ o
+    }
+    #[inline(always)]
+    fn and(self, o: Self) -> Self {
+        self & o
+    }
+    #[inline(always)]
+    fn shr<const N: i32>(self) -> Self {
+        self >> N
+    }
+    #[inline(always)]
+    fn shl<const N: i32>(self) -> Self {
+        self << N
+    }
+    #[inline(always)]
+    fn reverse_bits(self) -> Self {
+        u32::reverse_bits(self)
+    }
 }
 
 /// `a x b`, componentwise over lanes, in glam's order of operations (so a lane gives the bits
@@ -136,5 +206,61 @@ mod tests {
             assert_eq!(p, unsafe { avx(&a, &b) });
         }
         assert_eq!(p.len(), 7 * 8 + 6);
+    }
+
+    /// The integer lanes agree with `u32`, lane by lane.
+    #[test]
+    fn integer_lanes_agree_with_u32() {
+        let a: [u32; 8] = [
+            0,
+            1,
+            0x8000_0000,
+            0xdead_beef,
+            u32::MAX,
+            12345,
+            0x0f0f_1234,
+            7,
+        ];
+        let b: [u32; 8] = [
+            3,
+            0x9e37_79b9,
+            2,
+            0xffff_0000,
+            1,
+            0x7feb_352d,
+            99,
+            0x8000_0001,
+        ];
+        fn run<U: U32s>(a: &[u32; 8], b: &[u32; 8]) -> Vec<u32> {
+            let mut out = vec![0; 8 * 8];
+            for (k, chunk) in out.chunks_mut(8).enumerate() {
+                for l in (0..8).step_by(U::LANES) {
+                    let (x, y) = (U::load(&a[l..]), U::load(&b[l..]));
+                    let v = match k {
+                        0 => x.add(y),
+                        1 => x.mul(y),
+                        2 => x.xor(y),
+                        3 => x.and(y),
+                        4 => x.shr::<5>(),
+                        5 => x.shl::<7>(),
+                        6 => x.reverse_bits(),
+                        _ => y.reverse_bits().xor(x.shr::<16>()),
+                    };
+                    v.store(&mut chunk[l..]);
+                }
+            }
+            out
+        }
+        let scalar = run::<u32>(&a, &b);
+        assert_eq!(run::<PortableU>(&a, &b), scalar);
+        #[cfg(target_arch = "x86_64")]
+        if Isa::detect() == Isa::Avx2 {
+            #[target_feature(enable = "avx2,fma")]
+            fn avx(a: &[u32; 8], b: &[u32; 8]) -> Vec<u32> {
+                run::<Avx2U>(a, b)
+            }
+            // SAFETY: AVX2 and FMA were detected.
+            assert_eq!(unsafe { avx(&a, &b) }, scalar);
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! The portable implementation of [`F32x8`]: eight-element arrays, lane by lane.
 
-use super::F32x8;
+use super::{F32x8, U32s};
 
 #[derive(Clone, Copy, Debug)]
 pub struct Portable([f32; 8]);
@@ -90,5 +90,59 @@ unsafe impl F32x8 for Portable {
     #[inline(always)]
     fn bits(m: u32) -> u32 {
         m
+    }
+}
+
+/// Eight u32 lanes, portably.
+#[derive(Clone, Copy, Debug)]
+pub struct PortableU([u32; 8]);
+
+#[inline(always)]
+fn zip_u(a: [u32; 8], b: [u32; 8], f: impl Fn(u32, u32) -> u32) -> PortableU {
+    PortableU(std::array::from_fn(|i| f(a[i], b[i])))
+}
+
+// SAFETY: plain Rust, valid on every target.
+unsafe impl U32s for PortableU {
+    const LANES: usize = 8;
+    #[inline(always)]
+    fn splat(v: u32) -> Self {
+        PortableU([v; 8])
+    }
+    #[inline(always)]
+    fn load(a: &[u32]) -> Self {
+        PortableU(a[..8].try_into().unwrap())
+    }
+    #[inline(always)]
+    fn store(self, a: &mut [u32]) {
+        a[..8].copy_from_slice(&self.0);
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        zip_u(self.0, o.0, u32::wrapping_add)
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        zip_u(self.0, o.0, u32::wrapping_mul)
+    }
+    #[inline(always)]
+    fn xor(self, o: Self) -> Self {
+        zip_u(self.0, o.0, |a, b| a ^ b)
+    }
+    #[inline(always)]
+    fn and(self, o: Self) -> Self {
+        zip_u(self.0, o.0, |a, b| a & b)
+    }
+    #[inline(always)]
+    fn shr<const N: i32>(self) -> Self {
+        PortableU(self.0.map(|a| a >> N))
+    }
+    #[inline(always)]
+    fn shl<const N: i32>(self) -> Self {
+        PortableU(self.0.map(|a| a << N))
+    }
+    #[inline(always)]
+    fn reverse_bits(self) -> Self {
+        PortableU(self.0.map(u32::reverse_bits))
     }
 }

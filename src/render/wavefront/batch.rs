@@ -1,0 +1,209 @@
+//! The state a batch carries between stages: one [`Cam`] per camera sample of the tile, the
+//! live [`PathState`]s (each a radiance estimate in flight: the scalar tracer's `radiance`
+//! call), and the shadow requests of the current stage. `Batch::run` drives the stages.
+
+use super::{bounce, camera, extend};
+use crate::accel::Ray;
+use crate::bsdf::{Kernels, LobeWeights};
+use crate::math::sampler::Sampler;
+use crate::render::RenderSettings;
+use crate::render::buffers::SampleRecord;
+use crate::render::camera::RayGen;
+use crate::render::path::{PathSettings, Prev, Walk};
+use crate::render::surface::SurfaceHit;
+use crate::render::world::World;
+use glam::Vec3;
+
+/// What a path's radiance estimates for its camera sample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// The continuation of the first hit's BSDF sample: weighted into E, S1, S2, Q.
+    Main,
+    /// The straight continuation behind a transparent first hit: B.
+    Background,
+    /// Along the mirror direction at the first hit: Lm.
+    Mirror,
+    /// The whole beauty (camera rays that skip transparent first hits, a debug mode).
+    Beauty,
+}
+
+/// One camera sample while its paths are in flight.
+#[derive(Clone, Debug, Default)]
+pub struct Cam {
+    pub rec: SampleRecord,
+    /// The first hit's lobe weights, which split the light buffers into the layers; `None`
+    /// when the sample has no surface to compose (a miss, or the beauty path).
+    pub weights: Option<LobeWeights>,
+    /// The kernel weights of the first hit's BSDF sample, which multiply the main path's
+    /// radiance.
+    pub main_kw: Kernels,
+    /// The mirror ray (and the primitive it leaves), traced once the B path is done: both
+    /// draw from the same buffer stream, B first.
+    pub mirror: Option<(Ray, u32)>,
+}
+
+/// A radiance estimate in flight.
+#[derive(Clone, Debug)]
+pub struct PathState {
+    pub cam: u32,
+    pub role: Role,
+    pub sampler: Sampler,
+    pub ray: Ray,
+    /// The primitive the ray leaves.
+    pub skip: u32,
+    pub walk: Walk,
+    pub prev: Prev,
+    /// Radiance gathered so far.
+    pub l: Vec3,
+    pub alive: bool,
+}
+
+impl PathState {
+    pub fn new(
+        cam: u32,
+        role: Role,
+        sampler: Sampler,
+        ray: Ray,
+        skip: u32,
+        depth: u32,
+        prev: Prev,
+    ) -> Self {
+        PathState {
+            cam,
+            role,
+            sampler,
+            ray,
+            skip,
+            walk: Walk::new(depth),
+            prev,
+            l: Vec3::ZERO,
+            alive: true,
+        }
+    }
+}
+
+/// Where the light a shadow request lets through goes.
+#[derive(Clone, Copy, Debug)]
+pub enum Target {
+    /// Into a path's radiance, times `bf` = throughput x BSDF value at the light direction.
+    Path { index: u32, bf: Vec3 },
+    /// Into a camera sample's light buffers, times the first hit's kernels.
+    Cam { index: u32, k: Kernels },
+}
+
+/// A light sample waiting for its shadow ray, and where its light goes.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowReq {
+    pub target: Target,
+    pub light: LightRay,
+}
+
+/// A light sample with its shadow segment: the scalar tracer's next-event estimation up to
+/// the transmittance.
+#[derive(Clone, Copy, Debug)]
+pub struct LightRay {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub dist: f32,
+    pub skip_from: u32,
+    pub skip_to: u32,
+    /// Unoccluded radiance arriving (or intensity / d² and irradiance for delta lights).
+    pub value: Vec3,
+    pub light_pdf: f32,
+    /// The BSDF's density for the light direction (MIS), unused for delta lights.
+    pub bsdf_pdf: f32,
+    pub delta: bool,
+    pub abs_cos: f32,
+}
+
+pub struct Batch<'w, 's> {
+    pub world: &'w World<'s>,
+    pub rays: &'w RayGen,
+    pub settings: &'w RenderSettings,
+    pub ps: PathSettings,
+    pub cams: Vec<Cam>,
+    pub paths: Vec<PathState>,
+    /// The closest hit of each path's ray (filled by the extend stage).
+    pub hits: Vec<Option<SurfaceHit>>,
+    pub shadows: Vec<ShadowReq>,
+    records: Vec<SampleRecord>,
+}
+
+impl<'w, 's> Batch<'w, 's> {
+    pub fn new(world: &'w World<'s>, rays: &'w RayGen, settings: &'w RenderSettings) -> Self {
+        Batch {
+            world,
+            rays,
+            settings,
+            ps: settings.path_settings(),
+            cams: Vec::new(),
+            paths: Vec::new(),
+            hits: Vec::new(),
+            shadows: Vec::new(),
+            records: Vec::new(),
+        }
+    }
+
+    /// Sample `s` of the `n` pixels from `first` on: their records, in pixel order.
+    pub fn run(&mut self, first: u32, n: usize, s: u32) -> &[SampleRecord] {
+        camera::first_hits(self, first, n, s);
+        extend::shadows(self);
+        while !self.paths.is_empty() {
+            extend::closest(self);
+            bounce::shade(self);
+            extend::shadows(self);
+            self.retire();
+        }
+        self.records.clear();
+        for cam in self.cams.drain(..) {
+            let mut rec = cam.rec;
+            if let Some(w) = cam.weights {
+                let x = &mut rec.x;
+                [x.ld, x.ls, x.lt] = w.split(x.e, x.s1, x.s2, x.q);
+                rec.beauty = x.le + x.ld + x.ls + x.lt;
+            }
+            self.records.push(rec);
+        }
+        &self.records
+    }
+
+    /// Hand the radiance of every finished path to its camera sample (and start the mirror
+    /// path a finished B path was holding back), then drop them from the batch.
+    fn retire(&mut self) {
+        let mut i = 0;
+        while i < self.paths.len() {
+            if self.paths[i].alive {
+                i += 1;
+                continue;
+            }
+            let p = self.paths.swap_remove(i);
+            let cam = &mut self.cams[p.cam as usize];
+            let l = p.l;
+            match p.role {
+                Role::Main => {
+                    let (k, x) = (cam.main_kw, &mut cam.rec.x);
+                    x.e += k.diffuse * l;
+                    x.s1 += k.s1 * l;
+                    x.s2 += k.s2 * l;
+                    x.q += k.q * l;
+                }
+                Role::Background => {
+                    cam.rec.x.b = l;
+                    if let Some((ray, skip)) = cam.mirror.take() {
+                        self.paths.push(mirror_path(p.cam, p.sampler, ray, skip));
+                    }
+                }
+                Role::Mirror => cam.rec.x.lm = l,
+                Role::Beauty => {
+                    cam.rec.beauty = l;
+                    cam.rec.miss_le = l;
+                }
+            }
+        }
+    }
+}
+
+/// The path that estimates Lm (segment 2, lights found with weight 1, as after a mirror).
+pub fn mirror_path(cam: u32, sampler: Sampler, ray: Ray, skip: u32) -> PathState {
+    PathState::new(cam, Role::Mirror, sampler, ray, skip, 2, Prev::Delta)
+}

@@ -1,0 +1,173 @@
+//! The camera stage: a camera ray for every pixel of the tile, extended together, and at
+//! each first hit the scalar tracer's `camera_sample` up to the point where it would trace
+//! further: the intrinsic buffers of the hit, its light request, and the paths that
+//! estimate the rest (main, B, Lm, or the beauty behind a skipped transparent hit).
+
+use super::batch::{Batch, Cam, PathState, Role, ShadowReq, Target, mirror_path};
+use super::bounce::light_request;
+use super::extend;
+use crate::accel::Ray;
+use crate::math::sampler::Sampler;
+use crate::render::B_STREAM;
+use crate::render::buffers::{SampleRecord, XSample};
+use crate::render::path::{Prev, crosses_pane};
+use crate::render::surface::{Shading, offset_origin};
+
+/// Start sample `s` of pixels `first..first + n`.
+pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
+    let set = b.settings;
+    let w = b.rays.width;
+    // Camera rays.
+    let mut samplers = Vec::with_capacity(n);
+    let mut rays = Vec::with_capacity(n);
+    for k in 0..n as u32 {
+        let pixel = first + k;
+        let mut sampler = Sampler::with_kind(set.sampler, set.seed, pixel, s);
+        let j = sampler.next_2d();
+        let (ox, oy) = if set.pixel_center {
+            (0.5, 0.5)
+        } else {
+            (j.x, j.y)
+        };
+        rays.push(b.rays.ray((pixel % w) as f32 + ox, (pixel / w) as f32 + oy));
+        samplers.push(sampler);
+    }
+    let hits = extend::trace(b.world, &rays, None);
+    // First hits.
+    b.cams.clear();
+    let (world, ps, to_camera) = (b.world, b.ps, &b.rays.camera_from_world);
+    for (k, ((ray, hit), mut sampler)) in rays.into_iter().zip(hits).zip(samplers).enumerate() {
+        let ci = k as u32;
+        let b_sampler = || Sampler::with_kind(set.sampler, set.seed ^ B_STREAM, first + ci, s);
+        let Some(hit) = hit else {
+            let le = world.lights.escaped_radiance(ray.dir);
+            b.cams.push(Cam {
+                rec: SampleRecord {
+                    beauty: le,
+                    hit: false,
+                    miss_le: le,
+                    x: XSample::default(),
+                },
+                ..Cam::default()
+            });
+            continue;
+        };
+        let wo = -ray.dir;
+        let mut sh = Shading::new(world, &hit, wo);
+        let p = sh.point.params;
+        let behind = || {
+            Ray::new(
+                offset_origin(hit.p, hit.ng, ray.dir),
+                ray.dir,
+                f32::INFINITY,
+            )
+        };
+        if ps.camera_skips_transparent && p.transparency > 0.0 {
+            b.cams.push(Cam::default());
+            let path = PathState::new(
+                ci,
+                Role::Beauty,
+                b_sampler(),
+                behind(),
+                hit.prim,
+                1,
+                Prev::Camera,
+            );
+            b.paths.push(path);
+            continue;
+        }
+        let mut cam = Cam {
+            rec: SampleRecord {
+                hit: true,
+                x: XSample {
+                    n_cam: *to_camera * sh.frame.n,
+                    n_world: sh.frame.n,
+                    depth: hit.t * ray.dir.dot(to_camera.row(2) * -1.0),
+                    dist: hit.t,
+                    albedo: p.albedo,
+                    roughness: p.roughness,
+                    metallic: p.metallic,
+                    transparency: p.transparency,
+                    ior: p.ior,
+                    ks: sh.bsdf.lobe_weights().specular,
+                    ksm: p.specular,
+                    le: sh.le,
+                    ..XSample::default()
+                },
+                ..SampleRecord::default()
+            },
+            weights: Some(*sh.bsdf.lobe_weights()),
+            ..Cam::default()
+        };
+        if set.want_x {
+            sh.bsdf = sh.bsdf.with_lobe_floor(ps.lobe_floor);
+        }
+        // With max depth 1 the camera still sees through panes (a crossing is not a bounce).
+        let at_limit = ps.max_depth <= 1;
+        if !sh.absorbing && !(at_limit && !sh.can_cross(wo)) {
+            if !at_limit {
+                if let Some((light, k)) = light_request(world, &sh, wo, &mut sampler) {
+                    let target = Target::Cam { index: ci, k };
+                    b.shadows.push(ShadowReq { target, light });
+                }
+            }
+            let u_lobe = sampler.next_1d();
+            let u = sampler.next_2d();
+            sampler.next_1d();
+            let sampled = sh
+                .sample(wo, u_lobe, u)
+                .filter(|(_, bs)| !at_limit || crosses_pane(bs));
+            if let Some((wi, bs)) = sampled {
+                let (depth, prev) = match (crosses_pane(&bs), bs.delta) {
+                    (true, _) => (1, Prev::Camera),
+                    (false, true) => (2, Prev::Delta),
+                    (false, false) => (
+                        2,
+                        Prev::Vertex {
+                            p: hit.p,
+                            pdf: bs.pdf,
+                        },
+                    ),
+                };
+                let next = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
+                cam.main_kw = bs.kernel_weights;
+                b.paths.push(PathState::new(
+                    ci,
+                    Role::Main,
+                    sampler,
+                    next,
+                    hit.prim,
+                    depth,
+                    prev,
+                ));
+            }
+            let with_b = set.want_x && p.transparency > 0.0;
+            if with_b {
+                let path = PathState::new(
+                    ci,
+                    Role::Background,
+                    b_sampler(),
+                    behind(),
+                    hit.prim,
+                    1,
+                    Prev::Camera,
+                );
+                b.paths.push(path);
+            }
+            if set.want_x && ps.mirror && !at_limit {
+                let n = sh.frame.n;
+                let wr = (2.0 * wo.dot(n) * n - wo).normalize();
+                if wr.dot(sh.ng) > 0.0 {
+                    let mirror = (Ray::new(sh.spawn(wr), wr, f32::INFINITY), hit.prim);
+                    if with_b {
+                        cam.mirror = Some(mirror);
+                    } else {
+                        b.paths
+                            .push(mirror_path(ci, b_sampler(), mirror.0, mirror.1));
+                    }
+                }
+            }
+        }
+        b.cams.push(cam);
+    }
+}

@@ -1,0 +1,58 @@
+//! The extend and shadow stages: closest hits for every live path's ray, and the shadow
+//! requests of a stage traced as one batch, with the light they let through accumulated.
+
+use super::batch::{Batch, Target};
+use crate::accel::Ray;
+use crate::render::lights::power_heuristic;
+use crate::render::shadow::transmittance;
+use crate::render::surface::SurfaceHit;
+use crate::render::world::World;
+
+/// The closest hit of each ray (leaving primitive `skip[i]`, or none).
+pub fn trace(world: &World, rays: &[Ray], skip: Option<&[u32]>) -> Vec<Option<SurfaceHit>> {
+    rays.iter()
+        .enumerate()
+        .map(|(i, r)| world.intersect_surface(r, skip.map_or(u32::MAX, |s| s[i])))
+        .collect()
+}
+
+/// Extend every live path.
+pub fn closest(b: &mut Batch) {
+    let world = b.world;
+    b.hits.clear();
+    b.hits.extend(
+        b.paths
+            .iter()
+            .map(|p| world.intersect_surface(&p.ray, p.skip)),
+    );
+}
+
+/// Trace the stage's shadow requests and accumulate what arrives.
+pub fn shadows(b: &mut Batch) {
+    let world = b.world;
+    for req in b.shadows.drain(..) {
+        let l = &req.light;
+        let Some(tr) = transmittance(world, l.origin, l.dir, l.dist, l.skip_from, l.skip_to) else {
+            continue;
+        };
+        let w = if l.delta {
+            1.0
+        } else {
+            power_heuristic(l.light_pdf, l.bsdf_pdf * tr.lobe_prob)
+        };
+        let c = l.value * tr.value * (w * l.abs_cos / l.light_pdf);
+        if !c.is_finite() {
+            continue;
+        }
+        match req.target {
+            Target::Path { index, bf } => b.paths[index as usize].l += bf * c,
+            Target::Cam { index, k } => {
+                let x = &mut b.cams[index as usize].rec.x;
+                x.e += k.diffuse * c;
+                x.s1 += k.s1 * c;
+                x.s2 += k.s2 * c;
+                x.q += k.q * c;
+            }
+        }
+    }
+}
