@@ -5,7 +5,7 @@
 mod support;
 
 use epbr::channels::{NX, off};
-use epbr::render::RenderSettings;
+use epbr::render::{Integrator, RenderSettings};
 use epbr::render::camera::RayGen;
 use epbr::render::film::Film;
 use epbr::scene::{Material, Scene};
