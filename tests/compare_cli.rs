@@ -304,6 +304,11 @@ fn bad_input_is_a_clear_error_and_writes_nothing() {
     std::fs::create_dir_all(&preds).unwrap();
     synthetic::write_rgb(&preds.join("v0.exr"), W, H, &synthetic::reference(W, H));
     must_fail(&d, &[&preds, &refs], &["preds", "v1"]);
+    must_fail(
+        &d,
+        &[&refs, &refs],
+        &["beauty.exr", "reference itself", "--image-name"],
+    );
     must_fail(&d, &[&preds, &reference], &["folder", "file"]);
 }
 

@@ -141,6 +141,13 @@ fn find_image(
     }
 }
 
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
 /// Match the views of `references` with the images in `images`. Returns the pairs and the
 /// warnings (images that match no view).
 pub fn match_views(
@@ -159,6 +166,15 @@ pub fn match_views(
     let mut missing = Vec::new();
     for (name, reference, x) in views {
         match find_image(images, &name, image_name) {
+            Ok(Some(image)) if same_file(&image, &reference) => {
+                return Err(bad(
+                    &image,
+                    format!(
+                        "is view {name}'s reference itself; name the image to compare with \
+                         --image-name (e.g. --image-name composed.exr)"
+                    ),
+                ));
+            }
             Ok(Some(image)) => pairs.push(ViewPair {
                 name,
                 image,
