@@ -6,6 +6,7 @@ pub mod app;
 pub mod bsdf;
 pub mod channels;
 pub mod export;
+pub mod compose;
 pub mod imageio;
 pub mod loader;
 pub mod math;

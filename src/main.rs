@@ -2,7 +2,8 @@
 
 use clap::{Parser, Subcommand};
 use epbr::accel::Backend;
-use epbr::app::{JobError, RenderJob, run_render};
+use epbr::app::{ComposeJob, JobError, RenderJob, run_compose, run_render};
+use epbr::compose::{Mode, Settings, SsrSource};
 use epbr::math::sampler::SamplerKind;
 use epbr::render::{Integrator, XExtra};
 use std::path::PathBuf;
@@ -33,6 +34,47 @@ enum Command {
     /// Write a scene in another renderer's format (Mitsuba 3 XML: OUT/scene.xml, meshes as
     /// PLY, textures as EXR; the mapping is docs/mitsuba.md).
     Export(ExportArgs),
+    /// Recompose an image from intrinsic buffers (a render folder, or separate images mapped
+    /// by compose.toml), optionally with material edits; writes an HDR EXR, its PNG preview
+    /// and a JSON of settings and timings. Formulas: docs/compositor.md.
+    Compose(ComposeArgs),
+}
+
+#[derive(clap::Args)]
+struct ComposeArgs {
+    /// A render folder (x.exr, meta.json; beauty.exr for --ssr-source beauty), a folder with
+    /// compose.toml, or a mapping file (.toml).
+    dir: PathBuf,
+    /// exact: the identity from the buffers (E, S1, S2, Q); layers: Lem + Ld + Ls + Lt;
+    /// screen-space: only N, D, A, R, M, T, ior, ks, E, B, Le and the camera (split-sum
+    /// specular with screen-space reflections).
+    #[arg(long, value_enum, default_value_t = Mode::Exact)]
+    mode: Mode,
+    /// Screen-space mode: use the traced mirror radiance Lm (render with --x-extra mirror)
+    /// instead of marching the screen, with the same roughness filter.
+    #[arg(long)]
+    oracle: bool,
+    /// Screen-space mode: the image the reflection rays read: `composed` (emission, diffuse
+    /// and transmission composed from X) or `beauty` (the traced image).
+    #[arg(long, value_enum, default_value_t = SsrSource::Composed)]
+    ssr_source: SsrSource,
+    /// Material edit, repeatable, applied in order: material=NAME|ID:PARAM=VALUE or
+    /// object=NAME|ID:PARAM*=FACTOR, PARAM one of albedo (1 or 3 values), roughness,
+    /// metallic, transparency, specular; e.g. --edit material=Floor:albedo=0.8,0.2,0.2.
+    /// exact and layers take albedo, metallic, specular (and transparency where T > 0);
+    /// screen-space takes every parameter.
+    #[arg(long = "edit", value_name = "SPEC")]
+    edits: Vec<String>,
+    /// Output EXR (the PNG preview and a JSON go beside it). Default:
+    /// DIR/composed-<mode>[-oracle|-beauty].exr.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No warnings or summary.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -191,6 +233,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Compare(a) => compare(a),
+        Command::Compose(a) => compose(a),
         Command::Export(a) => match run_export(&a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -277,6 +320,48 @@ fn compare(a: CompareArgs) -> ExitCode {
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE
+        }
+    }
+}
+
+fn compose(a: ComposeArgs) -> ExitCode {
+    let job = ComposeJob {
+        input: a.dir,
+        settings: Settings {
+            mode: a.mode,
+            oracle: a.oracle,
+            ssr_source: a.ssr_source,
+            edits: a.edits,
+        },
+        out: a.out,
+        threads: a.threads,
+    };
+    match run_compose(&job) {
+        Ok(o) => {
+            if !a.quiet {
+                for w in &o.warnings {
+                    eprintln!("warning: {w}");
+                }
+                println!(
+                    "{}: {}x{} composed in {:.3} s (read {:.3} s, write {:.3} s){}",
+                    o.exr.display(),
+                    o.width,
+                    o.height,
+                    o.seconds_compose,
+                    o.seconds_read,
+                    o.seconds_write,
+                    if o.edited_pixels > 0 {
+                        format!(", {} pixels edited", o.edited_pixels)
+                    } else {
+                        String::new()
+                    }
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
         }
     }
 }
