@@ -12,7 +12,7 @@ pub fn read_render_dir(dir: &Path, with_beauty: bool) -> Result<Buffers, Compose
     let xp = dir.join("x.exr");
     let x = read_exr(&xp).map_err(|e| ComposeError::Input(e.to_string()))?;
     let file = xp.display().to_string();
-    let mut buf = Buffers::new(x.width, x.height, dir.display().to_string());
+    let mut buf = Buffers::new(x.width, x.height, file.clone());
     // Background (alpha = 0) decides where D and dist may be +inf.
     let alpha = x.channel("alpha.A");
     if let Some(a) = alpha {
