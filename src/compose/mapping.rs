@@ -15,7 +15,7 @@ use crate::math::color::srgb_to_linear;
 use glam::Vec3;
 use serde::Deserialize;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The mapping file's name inside a buffers folder.
 pub const MAPPING_FILE: &str = "compose.toml";
@@ -190,7 +190,7 @@ fn is_png(p: &Path) -> bool {
 
 /// (width, height, 1 or `ch.arity()` planes) of one mapped file, decoded and checked.
 fn read_entry(
-    file: &PathBuf,
+    file: &Path,
     ch: Ch,
     t: &EntryTable,
 ) -> Result<(usize, usize, Vec<Vec<f32>>), ComposeError> {

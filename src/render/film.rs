@@ -92,8 +92,8 @@ impl PixelAccum {
     pub fn x_mean(&self) -> [f32; NX] {
         let mut out = [0.0f32; NX];
         let n = self.n.max(1) as f64;
-        for i in N_SURFACE..NX {
-            out[i] = (self.x[i] / n) as f32;
+        for (o, s) in out[N_SURFACE..].iter_mut().zip(&self.x[N_SURFACE..]) {
+            *o = (s / n) as f32;
         }
         if self.hits == 0 {
             out[off::D] = f32::INFINITY;
