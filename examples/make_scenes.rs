@@ -8,6 +8,10 @@
 //! * `living-room`: glTF room lit through windows by a Preetham sky (EXR) and a sun disk.
 //! * `kitchen`: glTF kitchen with tiles, metals, rough glass doors, area and punctual lights.
 //! * `material-spheres`: glTF grid of spheres sweeping the ePBR parameters under the sky.
+//! * `large-interior` (only when named, not bundled: about 30 MB): the living room with about
+//!   290k triangles of clutter, for the speed benchmark (`benches/speed_table.py`).
+//!
+//! `--out DIR` writes the scene folders into DIR instead of `scenes/`.
 //!
 //! `scenes/cornell-box` belongs to the loader and is only read (its meshes are copied).
 //! See docs/scenes.md.
@@ -18,6 +22,8 @@ mod cbox;
 mod geom;
 #[path = "make_scenes/gltf.rs"]
 mod gltf;
+#[path = "make_scenes/interior.rs"]
+mod interior;
 #[path = "make_scenes/kitchen.rs"]
 mod kitchen;
 #[path = "make_scenes/kitchen_tex.rs"]
@@ -36,8 +42,17 @@ mod textures;
 use std::path::PathBuf;
 
 fn main() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let only: Vec<String> = std::env::args().skip(1).collect();
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let root = match args.iter().position(|a| a == "--out") {
+        Some(i) if i + 1 < args.len() => {
+            let dir = PathBuf::from(args.remove(i + 1));
+            args.remove(i);
+            dir
+        }
+        Some(_) => panic!("--out needs a folder"),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes"),
+    };
+    let only = args;
     let want = |s: &str| only.is_empty() || only.iter().any(|o| o == s);
     if want("cornell-box-glass") {
         cbox::write(&root);
@@ -50,6 +65,10 @@ fn main() {
     }
     if want("material-spheres") {
         spheres::write(&root);
+    }
+    if only.iter().any(|o| o == "large-interior") {
+        std::fs::create_dir_all(&root).unwrap();
+        interior::write(&root);
     }
     println!("scenes written to {}", root.display());
 }

@@ -5,9 +5,9 @@
 mod support;
 
 use epbr::channels::{NX, off};
-use epbr::render::{Integrator, RenderSettings};
 use epbr::render::camera::RayGen;
 use epbr::render::film::Film;
+use epbr::render::{Integrator, RenderSettings};
 use epbr::scene::{Material, Scene};
 use glam::{Vec3, Vec4};
 use support::*;

@@ -221,9 +221,25 @@ impl Writer<'_> {
             let alpha = if smooth {
                 String::new()
             } else {
+                // Mitsuba's roughplastic takes a float alpha only (a texture is refused at
+                // load): a roughness texture is exported as its mean alpha.
+                let alpha = match mr {
+                    None => m.roughness * m.roughness,
+                    Some(r) => {
+                        let t = &self.scene.textures[r.texture as usize];
+                        let n = t.texels.len().max(1) as f32;
+                        let mean = t
+                            .texels
+                            .iter()
+                            .map(|x| (x[1] * m.roughness) * (x[1] * m.roughness))
+                            .sum::<f32>()
+                            / n;
+                        self.note(format!("{label}: the roughness texture is exported as its mean alpha {mean:.4} (roughplastic takes no texture)"));
+                        mean
+                    }
+                };
                 format!(
-                    "{}<string name=\"distribution\" value=\"ggx\"/>",
-                    self.float("alpha", m.roughness, mr, 1, |r| r * r)?
+                    "<float name=\"alpha\" value=\"{alpha:?}\"/><string name=\"distribution\" value=\"ggx\"/>"
                 )
             };
             format!(
@@ -249,7 +265,9 @@ impl Writer<'_> {
             })?;
             b = format!("<bsdf type=\"normalmap\">{nm}{b}</bsdf>");
         }
-        if m.double_sided {
+        // principledthin is two-sided already, and Mitsuba refuses to nest a transmissive
+        // BSDF in twosided ("Only materials without a transmission component can be nested").
+        if m.double_sided && plugin != "principledthin" {
             b = format!("<bsdf type=\"twosided\">{b}</bsdf>");
         }
         let coverage =

@@ -126,6 +126,10 @@ pub struct Batch<'w, 's> {
     /// The closest hit of each path's ray (filled by the extend stage).
     pub hits: Vec<Option<SurfaceHit>>,
     pub shadows: Vec<ShadowReq>,
+    /// Each live path's random numbers for the current bounce.
+    pub numbers: Vec<super::uniforms::Bounce>,
+    /// The SIMD instruction set the stages use.
+    pub isa: crate::math::simd::Isa,
     records: Vec<SampleRecord>,
 }
 
@@ -140,6 +144,8 @@ impl<'w, 's> Batch<'w, 's> {
             paths: Vec::new(),
             hits: Vec::new(),
             shadows: Vec::new(),
+            numbers: Vec::new(),
+            isa: crate::math::simd::Isa::detect(),
             records: Vec::new(),
         }
     }

@@ -4,25 +4,24 @@
 //! ray), and the first half of next-event estimation that it shares with the camera stage.
 
 use super::batch::{Batch, LightRay, ShadowReq, Target};
+use super::uniforms;
 use crate::accel::Ray;
 use crate::bsdf::Kernels;
-use crate::math::sampler::Sampler;
 use crate::render::path::{Prev, crosses_pane, emission_weight};
 use crate::render::surface::{Shading, offset_origin};
 use crate::render::world::World;
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// The light sample of next-event estimation at `sh` and the kernels at its direction, up
-/// to the shadow ray (`None` where the scalar tracer's `direct` ends before it). Consumes the
-/// same three dimensions.
+/// to the shadow ray (`None` where the scalar tracer's `direct` ends before it), from the
+/// three numbers `direct` draws: `u_sel`, then `u`.
 pub fn light_request(
     world: &World,
     sh: &Shading,
     wo: Vec3,
-    sampler: &mut Sampler,
+    u_sel: f32,
+    u: Vec2,
 ) -> Option<(LightRay, Kernels)> {
-    let u_sel = sampler.next_1d();
-    let u = sampler.next_2d();
     let ls = world.lights.sample(sh.hit.p, u_sel, u)?;
     let k = sh.eval_kernels(wo, ls.wi);
     if k == Kernels::default() {
@@ -58,7 +57,10 @@ pub fn light_request(
 /// One bounce of every live path whose ray has been extended.
 pub fn shade(b: &mut Batch) {
     let (world, s) = (b.world, b.ps);
-    for (i, (path, hit)) in b.paths.iter_mut().zip(&b.hits).enumerate() {
+    let samplers = b.paths.iter().map(|p| &p.sampler);
+    uniforms::bounce_numbers(b.settings.sampler, samplers, b.isa, &mut b.numbers);
+    let lanes = b.paths.iter_mut().zip(&b.hits).zip(&b.numbers);
+    for (i, ((path, hit), u)) in lanes.enumerate() {
         let beta = path.walk.beta;
         let Some(hit) = hit else {
             let ray = &path.ray;
@@ -83,9 +85,11 @@ pub fn shade(b: &mut Batch) {
             path.alive = false;
             continue;
         }
-        // Light sampling: the shadow ray goes into the stage's batch.
-        if !at_limit {
-            if let Some((light, k)) = light_request(world, &sh, wo, &mut path.sampler) {
+        // Light sampling (dimensions d..d+3): the shadow ray goes into the stage's batch.
+        let u_bsdf = if !at_limit {
+            path.sampler.skip(3);
+            let u_light = Vec2::new(u[1], u[2]);
+            if let Some((light, k)) = light_request(world, &sh, wo, u[0], u_light) {
                 let bf = beta * sh.bsdf.combine(&k);
                 let target = Target::Path {
                     index: i as u32,
@@ -93,12 +97,13 @@ pub fn shade(b: &mut Batch) {
                 };
                 b.shadows.push(ShadowReq { target, light });
             }
-        }
-        // BSDF sampling.
-        let sampler = &mut path.sampler;
-        let u_lobe = sampler.next_1d();
-        let u = sampler.next_2d();
-        let u_rr = sampler.next_1d();
+            [u[3], u[4], u[5], u[6]]
+        } else {
+            [u[0], u[1], u[2], u[3]]
+        };
+        // BSDF sampling (the next four dimensions).
+        path.sampler.skip(4);
+        let (u_lobe, u, u_rr) = (u_bsdf[0], Vec2::new(u_bsdf[1], u_bsdf[2]), u_bsdf[3]);
         let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
             path.alive = false;
             continue;

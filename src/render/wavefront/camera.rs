@@ -5,38 +5,45 @@
 
 use super::batch::{Batch, Cam, PathState, Role, ShadowReq, Target, mirror_path};
 use super::bounce::light_request;
-use super::extend;
+use super::{extend, uniforms};
 use crate::accel::Ray;
 use crate::math::sampler::Sampler;
 use crate::render::B_STREAM;
 use crate::render::buffers::{SampleRecord, XSample};
 use crate::render::path::{Prev, crosses_pane};
 use crate::render::surface::{Shading, offset_origin};
+use glam::Vec2;
 
 /// Start sample `s` of pixels `first..first + n`.
 pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
     let set = b.settings;
     let w = b.rays.width;
-    // Camera rays.
-    let mut samplers = Vec::with_capacity(n);
-    let mut rays = Vec::with_capacity(n);
-    for k in 0..n as u32 {
-        let pixel = first + k;
-        let mut sampler = Sampler::with_kind(set.sampler, set.seed, pixel, s);
-        let j = sampler.next_2d();
-        let (ox, oy) = if set.pixel_center {
-            (0.5, 0.5)
-        } else {
-            (j.x, j.y)
-        };
-        rays.push(b.rays.ray((pixel % w) as f32 + ox, (pixel / w) as f32 + oy));
-        samplers.push(sampler);
-    }
+    // Camera rays, with every sample's numbers for the camera stage drawn in SIMD lanes.
+    let samplers: Vec<Sampler> = (0..n as u32)
+        .map(|k| Sampler::with_kind(set.sampler, set.seed, first + k, s))
+        .collect();
+    let mut numbers = Vec::with_capacity(n);
+    uniforms::camera_numbers(set.sampler, samplers.iter(), b.isa, &mut numbers);
+    let rays: Vec<Ray> = (0..n as u32)
+        .zip(&numbers)
+        .map(|(k, u)| {
+            let pixel = first + k;
+            let (ox, oy) = if set.pixel_center {
+                (0.5, 0.5)
+            } else {
+                (u[0], u[1])
+            };
+            b.rays.ray((pixel % w) as f32 + ox, (pixel / w) as f32 + oy)
+        })
+        .collect();
     let hits = extend::trace(b.world, &rays, None);
     // First hits.
     b.cams.clear();
     let (world, ps, to_camera) = (b.world, b.ps, &b.rays.camera_from_world);
-    for (k, ((ray, hit), mut sampler)) in rays.into_iter().zip(hits).zip(samplers).enumerate() {
+    let lanes = rays.into_iter().zip(hits).zip(samplers).zip(&numbers);
+    for (k, (((ray, hit), mut sampler), u)) in lanes.enumerate() {
+        sampler.skip(2);
+        let u = &u[2..];
         let ci = k as u32;
         let b_sampler = || Sampler::with_kind(set.sampler, set.seed ^ B_STREAM, first + ci, s);
         let Some(hit) = hit else {
@@ -106,14 +113,16 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
         let at_limit = ps.max_depth <= 1;
         if !sh.absorbing && !(at_limit && !sh.can_cross(wo)) {
             if !at_limit {
-                if let Some((light, k)) = light_request(world, &sh, wo, &mut sampler) {
+                sampler.skip(3);
+                if let Some((light, k)) = light_request(world, &sh, wo, u[0], Vec2::new(u[1], u[2]))
+                {
                     let target = Target::Cam { index: ci, k };
                     b.shadows.push(ShadowReq { target, light });
                 }
             }
-            let u_lobe = sampler.next_1d();
-            let u = sampler.next_2d();
-            sampler.next_1d();
+            let u = if at_limit { &u[..4] } else { &u[3..] };
+            sampler.skip(4);
+            let (u_lobe, u) = (u[0], Vec2::new(u[1], u[2]));
             let sampled = sh
                 .sample(wo, u_lobe, u)
                 .filter(|(_, bs)| !at_limit || crosses_pane(bs));

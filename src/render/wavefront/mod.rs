@@ -6,7 +6,8 @@
 //!    the first hits fill the intrinsic buffers and spawn the paths that estimate them;
 //! 2. **extend** (`extend.rs`): the closest hit of every live path's ray;
 //! 3. **shade** (`bounce.rs`): emission found, a light sample and its shadow request, the
-//!    BSDF sample and Russian roulette, for every path that hit something;
+//!    BSDF sample and Russian roulette, for every path that hit something, with the random
+//!    numbers of the whole stage drawn beforehand in SIMD lanes (`uniforms.rs`);
 //! 4. **shadow** (`extend.rs`): every shadow request of the stage traced as one batch, and
 //!    the light it lets through accumulated;
 //! 5. **accumulate and compact** (`batch.rs`): finished paths hand their radiance to their
@@ -27,6 +28,7 @@ mod batch;
 mod bounce;
 mod camera;
 mod extend;
+mod uniforms;
 
 use super::RenderSettings;
 use super::camera::RayGen;

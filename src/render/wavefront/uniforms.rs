@@ -1,0 +1,97 @@
+//! The random numbers of a stage, drawn for every path at once in SIMD lanes
+//! ([`crate::math::sampler::draw_1d`] / [`draw_2d`] over eight streams), so that the shade
+//! stage reads them instead of hashing path by path. The numbers are the very ones each
+//! path's [`Sampler`] would return; the paths' samplers then skip the dimensions they used.
+
+use crate::math::sampler::{Sampler, SamplerKind, draw_1d, draw_2d, u32_to_unit};
+use crate::math::simd::{Isa, PortableU, U32s};
+
+/// The numbers one bounce may draw, from dimension d on: 1-D at d, 2-D at d+1, 1-D at d+3,
+/// 2-D at d+4, 1-D at d+6 (the layout of light sampling then BSDF sampling; without light
+/// sampling, BSDF sampling uses the first three).
+pub type Bounce = [f32; 7];
+
+/// The camera stage's numbers: the pixel jitter (2-D at dimension 0), then the first hit's
+/// [`Bounce`] (from dimension 2 on).
+pub type Camera = [f32; 9];
+
+/// The bounce numbers of every sampler in `samplers` (all of one kind).
+pub fn bounce_numbers<'a>(
+    kind: SamplerKind,
+    samplers: impl ExactSizeIterator<Item = &'a Sampler>,
+    isa: Isa,
+    out: &mut Vec<Bounce>,
+) {
+    numbers::<7>(kind, samplers, isa, out)
+}
+
+/// The camera numbers of every sampler in `samplers` (fresh ones, at dimension 0).
+pub fn camera_numbers<'a>(
+    kind: SamplerKind,
+    samplers: impl ExactSizeIterator<Item = &'a Sampler>,
+    isa: Isa,
+    out: &mut Vec<Camera>,
+) {
+    numbers::<9>(kind, samplers, isa, out)
+}
+
+/// `N` = 7: the bounce layout from each sampler's dimension; `N` = 9: a 2-D draw first, then
+/// the bounce layout two dimensions further.
+fn numbers<'a, const N: usize>(
+    kind: SamplerKind,
+    samplers: impl ExactSizeIterator<Item = &'a Sampler>,
+    isa: Isa,
+    out: &mut Vec<[f32; N]>,
+) {
+    let n = samplers.len();
+    let lanes = n.div_ceil(8) * 8;
+    let mut st = vec![0u32; 4 * lanes];
+    for (i, s) in samplers.enumerate() {
+        let (_, v) = s.state();
+        for c in 0..4 {
+            st[c * lanes + i] = v[c];
+        }
+    }
+    let mut raw = vec![0u32; N * lanes];
+    let jitter = N == 9;
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: Isa::Avx2 is only detected on CPUs with AVX2 and FMA.
+        Isa::Avx2 => unsafe { draw_avx2(kind, &st, &mut raw, lanes, jitter) },
+        _ => draw::<PortableU>(kind, &st, &mut raw, lanes, jitter),
+    }
+    out.clear();
+    out.extend((0..n).map(|i| std::array::from_fn(|c| u32_to_unit(raw[c * lanes + i]))));
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn draw_avx2(kind: SamplerKind, st: &[u32], raw: &mut [u32], lanes: usize, jitter: bool) {
+    draw::<crate::math::simd::Avx2U>(kind, st, raw, lanes, jitter)
+}
+
+#[inline(always)]
+fn draw<U: U32s>(kind: SamplerKind, st: &[u32], raw: &mut [u32], lanes: usize, jitter: bool) {
+    for l in (0..lanes).step_by(U::LANES) {
+        let [key, pk, sample, dim] = [0, 1, 2, 3].map(|c| U::load(&st[c * lanes + l..]));
+        let mut put = |c: usize, v: U| v.store(&mut raw[c * lanes + l..]);
+        let (c0, d0) = if jitter {
+            let (x, y) = draw_2d(kind, key, pk, sample, dim);
+            put(0, x);
+            put(1, y);
+            (2, 2)
+        } else {
+            (0, 0)
+        };
+        let at = |k: u32| dim.add(U::splat(d0 + k));
+        put(c0, draw_1d(kind, key, pk, sample, at(0)));
+        let (x, y) = draw_2d(kind, key, pk, sample, at(1));
+        put(c0 + 1, x);
+        put(c0 + 2, y);
+        put(c0 + 3, draw_1d(kind, key, pk, sample, at(3)));
+        let (x, y) = draw_2d(kind, key, pk, sample, at(4));
+        put(c0 + 4, x);
+        put(c0 + 5, y);
+        put(c0 + 6, draw_1d(kind, key, pk, sample, at(6)));
+    }
+}
