@@ -50,6 +50,38 @@ pub fn x_exr_channels(mirror: bool) -> impl Iterator<Item = &'static str> {
         .copied()
 }
 
+/// Channel groups (the part of a name before the dot) whose content allows half-float
+/// storage (`--half`): 11 significant bits, so a relative rounding error of at most 2^-11 =
+/// 4.9e-4, and a range up to 65504 (a channel with a larger value in a view is kept in
+/// float32 for that view):
+/// - unit vectors `N`, `Nw` (an angle error below 0.03 degrees);
+/// - material parameters in [0, 1] `A`, `R`, `M`, `T`, `ks`, `ksm`, and `ior` (at 1.5 the
+///   error of F0 = 0.04 is under 0.1 %);
+/// - radiance and lobe integrals `Le`, `E`, `S1`, `S2`, `Q`, `B`, the per-lobe layers `Lem`,
+///   `Ld`, `Ls`, `Lt`, `Lm`, and the beauty `R G B` (HDR images are what half floats were
+///   made for);
+/// - the coverage `alpha`.
+///
+/// Always float32 or u32 ([`FULL_GROUPS`]): depth `D` and ray distance `dist` (half would
+/// round a depth of 10 m to 8 mm, and +inf marks misses), the variance `var` (its values span
+/// more decades than half's range), the sample count `spp` (exact in half only to 2048) and
+/// the ids.
+pub const HALF_GROUPS: [&str; 21] = [
+    "N", "Nw", "A", "R", "M", "T", "ks", "ksm", "ior", "Le", "E", "S1", "S2", "Q", "B", "Lem",
+    "Ld", "Ls", "Lt", "Lm", "alpha",
+];
+
+/// Channel groups always stored at full precision (see [`HALF_GROUPS`]).
+pub const FULL_GROUPS: [&str; 6] = ["D", "dist", "var", "spp", "object_id", "material_id"];
+
+/// May channel `name` (of x.exr, or `R`/`G`/`B` of beauty.exr) be stored as a half float?
+pub fn half_allowed(name: &str) -> bool {
+    match name.split_once('.') {
+        Some((group, _)) => HALF_GROUPS.contains(&group),
+        None => matches!(name, "R" | "G" | "B"),
+    }
+}
+
 /// Offsets of the named groups inside the record.
 pub mod off {
     pub const N: usize = 0;
@@ -79,6 +111,20 @@ pub mod off {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every channel of x.exr is classified for half storage, exactly once.
+    #[test]
+    fn every_channel_has_a_storage_rule() {
+        for c in x_exr_channels(true) {
+            let group = c.split('.').next().unwrap();
+            assert!(
+                HALF_GROUPS.contains(&group) != FULL_GROUPS.contains(&group),
+                "channel {c}: its group must be in exactly one of HALF_GROUPS and FULL_GROUPS"
+            );
+        }
+        assert!(half_allowed("R") && half_allowed("N.X") && half_allowed("R.Y"));
+        assert!(!half_allowed("D.Z") && !half_allowed("object_id.I") && !half_allowed("spp.Y"));
+    }
 
     /// Each offset names the first channel of its group.
     #[test]

@@ -210,9 +210,16 @@ struct RenderArgs {
     /// embree where built in, else wide.
     #[arg(long, value_enum, default_value_t = Backend::preferred())]
     accel: Backend,
-    /// Seconds between checkpoints and intermediate outputs.
+    /// Seconds between checkpoints and intermediate outputs (checkpoint.bin, beauty.exr,
+    /// beauty.png, meta.json; the interval is stretched so that they take at most 5 % of the
+    /// time, and meta.json counts them).
     #[arg(long, default_value_t = 30.0)]
     checkpoint_seconds: f64,
+    /// Store the channels whose content allows it as half floats (radiance, normals,
+    /// material parameters, alpha; depth, distance, variance, spp and ids stay full): x.exr
+    /// shrinks by about half. meta.json lists the half channels.
+    #[arg(long)]
+    half: bool,
     /// No progress bar or warnings.
     #[arg(long, short)]
     quiet: bool,
@@ -259,6 +266,7 @@ fn main() -> ExitCode {
                 sampler: a.sampler,
                 backend: a.accel,
                 checkpoint_seconds: a.checkpoint_seconds,
+                half: a.half,
                 quiet: a.quiet,
                 x_extra: a.x_extra,
                 env: a.env,

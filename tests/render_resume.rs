@@ -101,6 +101,11 @@ fn interrupted_render_resumes_to_the_same_image() {
         let done = meta["spp_done"].as_u64().unwrap();
         assert!(done > 0 && done < spp as u64, "interrupted at {done} spp");
         assert_eq!(meta["complete"], false);
+        assert!(
+            meta["intermediate_writes"]["count"].as_u64().unwrap() >= 1,
+            "the periodic writes are counted: {}",
+            meta["intermediate_writes"]
+        );
 
         // Resume to the end: identical to the uninterrupted render.
         let ok = epbr()

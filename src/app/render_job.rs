@@ -3,8 +3,9 @@
 use super::JobError;
 use super::meta::view_meta;
 use crate::accel::Backend;
-use crate::imageio::{exr, preview, write_bytes_atomic};
-use crate::output::{checkpoint, images};
+use crate::imageio::write_bytes_atomic;
+use crate::output::view::{self, Outputs, ViewWrite};
+use crate::output::{OutputSettings, checkpoint};
 use crate::render::camera::RayGen;
 use crate::render::film::Film;
 use crate::render::world::World;
@@ -47,6 +48,8 @@ pub struct RenderJob {
     pub backend: Backend,
     /// Seconds between checkpoints (and intermediate outputs).
     pub checkpoint_seconds: f64,
+    /// Store the channels that allow it as half floats.
+    pub half: bool,
     pub quiet: bool,
     /// Optional buffers (`--x-extra mirror`).
     pub x_extra: Vec<crate::render::XExtra>,
@@ -210,7 +213,8 @@ fn render_view(
     let fingerprint = serde_json::json!({ "scene": scene.name, "env": job.env, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth, "x_extra": settings.x_extra } }).to_string();
     let ckpt = dir.join("checkpoint.bin");
     if job.resume && !ckpt.is_file() {
-        if let Some(done) = finished_view(dir, scene, cam, settings) {
+        let out = OutputSettings { half: job.half };
+        if let Some(done) = finished_view(dir, scene, cam, settings, &out) {
             if !job.quiet {
                 eprintln!(
                     "{}: already complete in {}, skipped (--resume)",
@@ -242,7 +246,9 @@ fn render_view(
     let start = Instant::now();
     let start_spp = film.spp_done;
     let mut last_write = Instant::now();
+    let mut writes = IntermediateWrites::default();
     let interval = Duration::from_secs_f64(job.checkpoint_seconds.max(0.1));
+    let out = OutputSettings { half: job.half };
     while film.spp_done < settings.spp {
         let s0 = film.spp_done;
         let s1 = s0 + 1;
@@ -255,19 +261,24 @@ fn render_view(
             done / start.elapsed().as_secs_f64().max(1e-9) / 1e6
         ));
         let interrupted = INTERRUPTED.load(Ordering::SeqCst);
-        if film.spp_done < settings.spp && (interrupted || last_write.elapsed() >= interval) {
+        if film.spp_done < settings.spp && (interrupted || writes.due(last_write, interval)) {
+            let t = Instant::now();
             checkpoint::save(&ckpt, &film, &fingerprint, settings.want_x)?;
-            write_outputs(
-                scene,
-                ci,
-                settings,
-                &film,
-                dir,
-                start.elapsed().as_secs_f64(),
+            // An interrupted render leaves everything it has; a periodic one only the image.
+            let what = if interrupted {
+                Outputs::All
+            } else {
+                Outputs::Intermediate
+            };
+            let ctx = MetaContext {
+                seconds: start.elapsed().as_secs_f64(),
                 load_seconds,
                 start_spp,
-                false,
-            )?;
+                complete: false,
+                writes,
+            };
+            write_outputs(scene, ci, settings, &out, &film, dir, &ctx, what)?;
+            writes.record(t.elapsed());
             last_write = Instant::now();
             if interrupted {
                 pb.abandon();
@@ -277,17 +288,15 @@ fn render_view(
     }
     pb.finish();
     let seconds = start.elapsed().as_secs_f64();
-    let samples_per_second = write_outputs(
-        scene,
-        ci,
-        settings,
-        &film,
-        dir,
+    let ctx = MetaContext {
         seconds,
         load_seconds,
         start_spp,
-        true,
-    )?;
+        complete: true,
+        writes,
+    };
+    let samples_per_second =
+        write_outputs(scene, ci, settings, &out, &film, dir, &ctx, Outputs::All)?;
     if ckpt.exists() {
         let _ = std::fs::remove_file(&ckpt);
     }
@@ -308,6 +317,7 @@ fn finished_view(
     scene: &Scene,
     cam: &crate::scene::Camera,
     settings: &RenderSettings,
+    out: &OutputSettings,
 ) -> Option<RenderOutcome> {
     let meta: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("meta.json")).ok()?).ok()?;
@@ -315,6 +325,7 @@ fn finished_view(
         && meta["scene"]["name"] == scene.name.as_str()
         && meta["camera"]["name"] == cam.name.as_str()
         && meta["settings"] == serde_json::to_value(settings).ok()?
+        && meta["output"] == serde_json::to_value(out).ok()?
         && dir.join("beauty.exr").is_file()
         && (!settings.want_x || dir.join("x.exr").is_file());
     same.then(|| RenderOutcome {
@@ -326,41 +337,108 @@ fn finished_view(
     })
 }
 
-/// Write beauty, buffers, previews and metadata; returns samples per second.
+/// How often and how long the periodic intermediate outputs (checkpoint, current image and
+/// metadata) were written. The interval between them is stretched so that writing takes at
+/// most [`MAX_WRITE_SHARE`] of the render's time, however large the image.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct IntermediateWrites {
+    pub count: u32,
+    pub seconds: f64,
+    /// Seconds the last one took.
+    #[serde(skip)]
+    pub last: f64,
+}
+
+/// Largest share of a render's time its intermediate writes may take.
+pub const MAX_WRITE_SHARE: f64 = 0.05;
+
+impl IntermediateWrites {
+    /// Is the next intermediate write due, `interval` or more since the last one and late
+    /// enough that writes stay within their share of the time?
+    pub fn due(&self, last_write: Instant, interval: Duration) -> bool {
+        let stretched = interval.as_secs_f64().max(self.last / MAX_WRITE_SHARE);
+        last_write.elapsed().as_secs_f64() >= stretched
+    }
+
+    pub fn record(&mut self, took: Duration) {
+        self.count += 1;
+        self.last = took.as_secs_f64();
+        self.seconds += self.last;
+    }
+}
+
+/// What meta.json says about the run besides the settings.
+struct MetaContext {
+    seconds: f64,
+    load_seconds: f64,
+    start_spp: u32,
+    complete: bool,
+    writes: IntermediateWrites,
+}
+
+/// Write beauty, buffers, previews and, last, the metadata; returns samples per second.
 #[allow(clippy::too_many_arguments)]
 fn write_outputs(
     scene: &Scene,
     ci: usize,
     settings: &RenderSettings,
+    out: &OutputSettings,
     film: &Film,
     dir: &Path,
-    seconds: f64,
-    load_seconds: f64,
-    start_spp: u32,
-    complete: bool,
+    ctx: &MetaContext,
+    what: Outputs,
 ) -> Result<f64, JobError> {
-    let (w, h) = (film.width, film.height);
-    let beauty = images::beauty_channels(film);
-    exr::write_exr(&dir.join("beauty.exr"), w, h, &beauty)?;
-    preview::write_beauty_png(&dir.join("beauty.png"), w, h, &beauty)?;
-    if settings.want_x {
-        let x = images::x_channels(film, settings.want_mirror());
-        exr::write_exr(&dir.join("x.exr"), w, h, &x)?;
-        preview::write_x_pngs(&dir.join("x"), w, h, &x)?;
-    }
-    let samples = (film.spp_done - start_spp) as f64 * film.pixels.len() as f64;
-    let sps = samples / seconds.max(1e-9);
-    let meta = view_meta(
+    let written = view::write_view(
+        dir,
+        film,
+        &ViewWrite {
+            what,
+            want_x: settings.want_x,
+            mirror: settings.want_mirror(),
+            half: out.half,
+            exposed_ldr: false,
+        },
+    )?;
+    let samples = (film.spp_done - ctx.start_spp) as f64 * film.pixels.len() as f64;
+    let sps = samples / ctx.seconds.max(1e-9);
+    let mut meta = view_meta(
         scene,
         ci,
         settings,
         film,
-        seconds,
-        load_seconds,
+        ctx.seconds,
+        ctx.load_seconds,
         sps,
-        complete,
+        ctx.complete,
     );
+    meta["output"] = serde_json::to_value(out).expect("settings serialise");
+    meta["half_channels"] = serde_json::json!({
+        "beauty.exr": written.half_beauty,
+        "x.exr": written.half_x,
+    });
+    meta["seconds_write_outputs"] = written.seconds.into();
+    meta["intermediate_writes"] = serde_json::to_value(ctx.writes).expect("serialises");
     let text = serde_json::to_string_pretty(&meta).expect("metadata serialises");
     write_bytes_atomic(&dir.join("meta.json"), text.as_bytes())?;
     Ok(sps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A write that took 1 s delays the next one to 20 s, however short the interval.
+    #[test]
+    fn intermediate_writes_keep_their_share() {
+        let mut w = IntermediateWrites::default();
+        let long_ago = Instant::now() - Duration::from_secs(5);
+        assert!(w.due(long_ago, Duration::from_millis(100)));
+        w.record(Duration::from_secs(1));
+        assert!(!w.due(long_ago, Duration::from_millis(100)));
+        assert!(w.due(
+            Instant::now() - Duration::from_secs(21),
+            Duration::from_millis(100)
+        ));
+        assert_eq!(w.count, 1);
+    }
 }

@@ -5,7 +5,9 @@
 //! Knows no film, no scene and no tracer: the renderer's output layer, the compositor and the
 //! metrics all read and write images through it. Depends on `channels` and `math` only.
 
+pub mod exposure;
 pub mod exr;
+mod exr_zip;
 pub mod preview;
 
 use std::io::Write;

@@ -3,8 +3,10 @@
 //! (seed, pixel, sample index, dimension), a resumed render equals an uninterrupted one.
 
 use crate::channels::NX;
-use crate::imageio::{OutputError, write_bytes_atomic};
+use crate::imageio::{OutputError, write_atomic};
 use crate::render::film::{Film, PixelAccum};
+use rayon::prelude::*;
+use std::io::Write;
 use std::path::Path;
 
 /// Format 2: the record gained ksm, Lm and the layer sums (47 floats).
@@ -18,40 +20,61 @@ fn pixel_bytes(with_x: bool) -> usize {
     12 + 8 * (9 + if with_x { NX } else { 0 }) + 8
 }
 
-/// Serialise the film and a settings fingerprint (JSON) to `path`; `with_x` keeps the
-/// buffer sums.
+/// Serialise the film and a settings fingerprint (JSON) to `path` (atomically, synced);
+/// `with_x` keeps the buffer sums. A 1080p film with the buffers is 750 MB: it is streamed
+/// to the file in windows of pixels serialised in parallel, so no copy of it is made.
 pub fn save(path: &Path, film: &Film, fingerprint: &str, with_x: bool) -> Result<(), OutputError> {
+    const BLOCK: usize = 4096;
+    const WINDOW: usize = 16 * BLOCK;
     let nx = if with_x { NX } else { 0 };
-    let mut b = Vec::with_capacity(64 + film.pixels.len() * pixel_bytes(with_x));
-    b.extend_from_slice(MAGIC);
-    for v in [
-        film.width,
-        film.height,
-        film.spp_done,
-        fingerprint.len() as u32,
-    ] {
-        b.extend_from_slice(&v.to_le_bytes());
-    }
-    b.extend_from_slice(fingerprint.as_bytes());
-    for p in &film.pixels {
-        for v in [p.n, p.hits, p.dropped] {
-            b.extend_from_slice(&v.to_le_bytes());
+    let serialise = |pixels: &[PixelAccum]| {
+        let mut b = Vec::with_capacity(pixels.len() * pixel_bytes(with_x));
+        for p in pixels {
+            for v in [p.n, p.hits, p.dropped] {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+            for v in p
+                .sum
+                .iter()
+                .chain(&p.sq)
+                .chain(&p.miss_le)
+                .chain(&p.x[..nx])
+            {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
         }
-        for v in p
-            .sum
-            .iter()
-            .chain(&p.sq)
-            .chain(&p.miss_le)
-            .chain(&p.x[..nx])
-        {
-            b.extend_from_slice(&v.to_le_bytes());
+        b
+    };
+    write_atomic(path, |tmp| {
+        let io = |e| OutputError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        };
+        let file = std::fs::File::create(tmp).map_err(io)?;
+        let mut f = std::io::BufWriter::with_capacity(1 << 20, file);
+        f.write_all(MAGIC).map_err(io)?;
+        for v in [
+            film.width,
+            film.height,
+            film.spp_done,
+            fingerprint.len() as u32,
+        ] {
+            f.write_all(&v.to_le_bytes()).map_err(io)?;
         }
-    }
-    for (o, m) in film.object_id.iter().zip(&film.material_id) {
-        b.extend_from_slice(&o.to_le_bytes());
-        b.extend_from_slice(&m.to_le_bytes());
-    }
-    write_bytes_atomic(path, &b)
+        f.write_all(fingerprint.as_bytes()).map_err(io)?;
+        for window in film.pixels.chunks(WINDOW) {
+            let parts: Vec<Vec<u8>> = window.par_chunks(BLOCK).map(serialise).collect();
+            for part in parts {
+                f.write_all(&part).map_err(io)?;
+            }
+        }
+        for (o, m) in film.object_id.iter().zip(&film.material_id) {
+            f.write_all(&o.to_le_bytes()).map_err(io)?;
+            f.write_all(&m.to_le_bytes()).map_err(io)?;
+        }
+        let file = f.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)
+    })
 }
 
 /// Load a checkpoint saved with the same `with_x`; `Ok(None)` when it was made with other
