@@ -5,6 +5,7 @@ pub mod accel;
 pub mod app;
 pub mod bsdf;
 pub mod channels;
+pub mod dataset;
 pub mod export;
 pub mod compose;
 pub mod imageio;

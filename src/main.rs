@@ -38,6 +38,10 @@ enum Command {
     /// by compose.toml), optionally with material edits; writes an HDR EXR, its PNG preview
     /// and a JSON of settings and timings. Formulas: docs/compositor.md.
     Compose(ComposeArgs),
+    /// Generate a paired RGB/X dataset: `run JOB.toml` renders its views (resumable,
+    /// sharded), `merge DIR` checks and indexes them. See docs/dataset.md.
+    #[command(subcommand)]
+    Dataset(DatasetCommand),
 }
 
 #[derive(clap::Args)]
@@ -73,6 +77,57 @@ struct ComposeArgs {
     #[arg(long)]
     threads: Option<usize>,
     /// No warnings or summary.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum DatasetCommand {
+    /// Render the views of a job, or of one shard of it, into DIR/views/NNNNNN/ (complete
+    /// views are skipped; interrupted ones resume from their checkpoints).
+    Run(DatasetRunArgs),
+    /// Check that every view of the job is complete and write DIR/manifest.jsonl,
+    /// DIR/dataset.json and the contact sheet DIR/index.html.
+    Merge {
+        /// The dataset folder (the run's --out).
+        dir: PathBuf,
+    },
+}
+
+#[derive(clap::Args)]
+struct DatasetRunArgs {
+    /// The job file (TOML; docs/dataset.md, examples/dataset.toml).
+    job: PathBuf,
+    /// Render shard K of N (views v with v mod N = K; K from 0, as SLURM_ARRAY_TASK_ID with
+    /// --array=0-(N-1) or JOB_COMPLETION_INDEX count).
+    #[arg(long)]
+    shard: Option<String>,
+    /// Output folder (default: out/<job name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Render only view N (the same files a full run makes for it).
+    #[arg(long)]
+    view: Option<u32>,
+    /// Trial override: a fixed number of samples per pixel for every view.
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Trial override: image width.
+    #[arg(long)]
+    width: Option<u32>,
+    /// Trial override: image height.
+    #[arg(long)]
+    height: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Acceleration structure (as for `render`).
+    #[arg(long, value_enum, default_value_t = Backend::preferred())]
+    accel: Backend,
+    /// Seconds between checkpoints of the view in flight (stretched to at most 5 % of the
+    /// time).
+    #[arg(long, default_value_t = 30.0)]
+    checkpoint_seconds: f64,
+    /// No progress bars.
     #[arg(long, short)]
     quiet: bool,
 }
@@ -241,6 +296,7 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Compare(a) => compare(a),
         Command::Compose(a) => compose(a),
+        Command::Dataset(c) => dataset(c),
         Command::Export(a) => match run_export(&a) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
@@ -298,6 +354,72 @@ fn main() -> ExitCode {
                         1
                     })
                 }
+            }
+        }
+    }
+}
+
+fn dataset(c: DatasetCommand) -> ExitCode {
+    let fail = |e: JobError| {
+        eprintln!("error: {e}");
+        ExitCode::from(if matches!(e, JobError::Interrupted(_)) {
+            130
+        } else {
+            1
+        })
+    };
+    match c {
+        DatasetCommand::Merge { dir } => match epbr::dataset::merge(&dir) {
+            Ok(m) => {
+                println!(
+                    "{}: {} views ({}), {:.1} MB per view; manifest.jsonl, dataset.json, index.html",
+                    dir.display(),
+                    m.views,
+                    m.splits
+                        .iter()
+                        .map(|(k, v)| format!("{k} {v}"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    m.bytes as f64 / m.views.max(1) as f64 / 1e6
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e),
+        },
+        DatasetCommand::Run(a) => {
+            let shard = match a.shard.as_deref().map(epbr::dataset::job::Shard::parse) {
+                None => epbr::dataset::job::Shard::ALL,
+                Some(Ok(s)) => s,
+                Some(Err(e)) => return fail(JobError::Invalid(e)),
+            };
+            let args = epbr::dataset::RunArgs {
+                job: a.job,
+                shard,
+                out: a.out,
+                view: a.view,
+                overrides: epbr::dataset::job::Overrides {
+                    spp: a.spp,
+                    width: a.width,
+                    height: a.height,
+                },
+                threads: a.threads,
+                backend: a.accel,
+                checkpoint_seconds: a.checkpoint_seconds,
+                quiet: a.quiet,
+            };
+            let _ = ctrlc_handler();
+            match epbr::dataset::run(&args) {
+                Ok(o) => {
+                    println!(
+                        "{}: {} views rendered, {} already complete, in {:.1} s",
+                        o.out.display(),
+                        o.rendered,
+                        o.skipped,
+                        o.seconds
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e),
             }
         }
     }

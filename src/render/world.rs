@@ -1,5 +1,11 @@
 //! The scene prepared for tracing: the acceleration structure over every triangle, the
 //! per-primitive lookups the integrator needs, and the light set. Built once per render.
+//!
+//! The geometry part (`Geometry`: triangles, acceleration structure, bounds) depends on the
+//! meshes only; the rest on materials and lights. A dataset renders many views of one scene
+//! by changing its cameras, lights and materials between views: `into_geometry` takes the
+//! geometry back out of a world, and `assemble` builds the next world around it, so the
+//! acceleration structure is built once per scene.
 
 use crate::accel::{Accel, Backend, Hit, Ray, Triangle};
 use crate::bsdf::Bsdf;
@@ -40,8 +46,18 @@ pub struct World<'s> {
     pub radius: f32,
 }
 
-impl<'s> World<'s> {
-    pub fn new(scene: &'s Scene, backend: Backend) -> Self {
+/// The part of a world that depends on the meshes only.
+pub struct Geometry {
+    pub accel: Accel,
+    pub prims: Vec<PrimRef>,
+    pub triangles: Vec<Triangle>,
+    pub center: Vec3,
+    pub radius: f32,
+}
+
+impl Geometry {
+    /// Triangles of every mesh, their acceleration structure and bounds.
+    pub fn build(scene: &Scene, backend: Backend) -> Self {
         let mut prims = Vec::with_capacity(scene.triangle_count());
         let mut triangles = Vec::with_capacity(scene.triangle_count());
         for (mi, mesh) in scene.meshes.iter().enumerate() {
@@ -55,6 +71,48 @@ impl<'s> World<'s> {
             }
         }
         let accel = Accel::build(backend, &triangles);
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for t in &triangles {
+            for v in [t.v0, t.v1, t.v2] {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        let (center, radius) = if triangles.is_empty() {
+            (Vec3::ZERO, 1.0)
+        } else {
+            ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3))
+        };
+        Geometry {
+            accel,
+            prims,
+            triangles,
+            center,
+            radius,
+        }
+    }
+}
+
+impl<'s> World<'s> {
+    pub fn new(scene: &'s Scene, backend: Backend) -> Self {
+        Self::assemble(scene, Geometry::build(scene, backend))
+    }
+
+    /// The world of `scene` around geometry built from a scene with the same meshes (its
+    /// materials, lights, environment and cameras may differ).
+    pub fn assemble(scene: &'s Scene, g: Geometry) -> Self {
+        assert_eq!(
+            g.triangles.len(),
+            scene.triangle_count(),
+            "World::assemble: the geometry was built from other meshes"
+        );
+        let Geometry {
+            accel,
+            prims,
+            triangles,
+            center,
+            radius,
+        } = g;
         let alpha_test: Vec<bool> = scene
             .materials
             .iter()
@@ -79,18 +137,6 @@ impl<'s> World<'s> {
             .iter()
             .map(|p| scene.meshes[p.mesh as usize].material)
             .collect();
-        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        for t in &triangles {
-            for v in [t.v0, t.v1, t.v2] {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-        }
-        let (center, radius) = if triangles.is_empty() {
-            (Vec3::ZERO, 1.0)
-        } else {
-            ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1e-3))
-        };
         let lights = LightSet::new(scene, &prims, &triangles, center, radius);
         World {
             scene,
@@ -106,6 +152,17 @@ impl<'s> World<'s> {
             lights,
             center,
             radius,
+        }
+    }
+
+    /// The geometry back out of the world, to assemble the next one around it.
+    pub fn into_geometry(self) -> Geometry {
+        Geometry {
+            accel: self.accel,
+            prims: self.prims,
+            triangles: self.triangles,
+            center: self.center,
+            radius: self.radius,
         }
     }
 
