@@ -25,6 +25,7 @@ setup scripts/setup_chromium.sh         # Debian's chromium for scripts/page_che
 
 # --- tests (one line each) -----------------------------------------------------------------
 tests cargo test --release
+tests scripts/test_slurm.sh          # a real single-node Slurm runs examples/cluster/slurm_array.sh (sbatch --wait), merged and checked
 
 if ((${#FAILED[@]})); then
     printf '[test.sh] FAILED: %s\n' "${FAILED[@]}" >&2
