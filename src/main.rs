@@ -5,6 +5,7 @@ use epbr::accel::Backend;
 use epbr::app::{ComposeJob, JobError, RenderJob, run_compose, run_render};
 use epbr::compose::{Mode, Settings, SsrSource};
 use epbr::math::sampler::SamplerKind;
+use epbr::render::lights::LightSampler;
 use epbr::render::{Integrator, XExtra};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -260,6 +261,11 @@ struct RenderArgs {
     /// Random numbers: `sobol` (Owen-scrambled Sobol pairs, lower error) or `independent`.
     #[arg(long, value_enum, default_value_t = SamplerKind::Sobol)]
     sampler: SamplerKind,
+    /// Light selection for next-event estimation: `tree` (a light hierarchy over lamps and
+    /// emissive surfaces, half the samples for sun and sky when both can reach a point) or
+    /// `power` (every light in proportion to its power: the former rule, for comparisons).
+    #[arg(long, value_enum, default_value_t = LightSampler::Tree)]
+    light_sampler: LightSampler,
     /// Acceleration structure: `wide` (8-wide BVH, SIMD traversal), `bvh` (obvhs CWBVH),
     /// `bvh2` (binary BVH) or `embree` (builds with the `embree` feature only). Default:
     /// embree where built in, else wide.
@@ -321,6 +327,7 @@ fn main() -> ExitCode {
                 integrator: a.integrator,
                 sampler: a.sampler,
                 backend: a.accel,
+                light_sampler: a.light_sampler,
                 checkpoint_seconds: a.checkpoint_seconds,
                 half: a.half,
                 quiet: a.quiet,

@@ -46,6 +46,8 @@ pub struct RenderJob {
     pub sampler: crate::math::sampler::SamplerKind,
     /// Acceleration backend.
     pub backend: Backend,
+    /// Light selection for next-event estimation.
+    pub light_sampler: crate::render::lights::LightSampler,
     /// Seconds between checkpoints (and intermediate outputs).
     pub checkpoint_seconds: f64,
     /// Store the channels that allow it as half floats.
@@ -85,6 +87,7 @@ fn settings_for(job: &RenderJob, scene: &Scene, cam: usize) -> Result<RenderSett
         integrator: job.integrator,
         sampler: job.sampler,
         accel: job.backend,
+        light_sampler: job.light_sampler,
         pixel_center: job.pixel_center,
         want_x: !job.no_x && job.integrator != Integrator::Naive,
         x_extra: job.x_extra.clone(),
@@ -162,7 +165,7 @@ pub fn run_render(job: &RenderJob) -> Result<Vec<RenderOutcome>, JobError> {
                 job.threads.unwrap_or(0)
             ))
         })?;
-    let world = pool.install(|| World::new(&scene, job.backend));
+    let world = pool.install(|| World::with_light_sampler(&scene, job.backend, job.light_sampler));
     let load_seconds = t_load.elapsed().as_secs_f64();
     let mut outcomes = Vec::new();
     for &ci in &cams {
@@ -210,7 +213,7 @@ fn render_view(
         source: e,
     })?;
     let rays = RayGen::new(cam, settings.width, settings.height);
-    let fingerprint = serde_json::json!({ "scene": scene.name, "env": job.env, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth, "x_extra": settings.x_extra } }).to_string();
+    let fingerprint = serde_json::json!({ "scene": scene.name, "env": job.env, "camera": cam.name, "settings": { "seed": settings.seed, "max_depth": settings.max_depth, "width": settings.width, "height": settings.height, "integrator": settings.integrator, "sampler": settings.sampler, "light_sampler": settings.light_sampler, "pixel_center": settings.pixel_center, "want_x": settings.want_x, "lobe_floor": settings.lobe_floor, "rr_depth": settings.rr_depth, "x_extra": settings.x_extra } }).to_string();
     let ckpt = dir.join("checkpoint.bin");
     if job.resume && !ckpt.is_file() {
         let out = OutputSettings { half: job.half };

@@ -64,6 +64,9 @@ pub struct RenderSettings {
     /// Random-number stream: Owen-scrambled Sobol (default) or independent.
     #[serde(default)]
     pub sampler: SamplerKind,
+    /// How next-event estimation chooses a light (recorded; the world is built with it).
+    #[serde(default)]
+    pub light_sampler: lights::LightSampler,
     /// Every sample of a pixel uses the ray through the pixel centre.
     pub pixel_center: bool,
     /// Estimate the intrinsic buffers (first-hit lobe floor, B paths).
@@ -100,6 +103,7 @@ impl Default for RenderSettings {
             integrator: Integrator::Path,
             accel: crate::accel::Backend::Wide,
             sampler: SamplerKind::Sobol,
+            light_sampler: lights::LightSampler::Tree,
             pixel_center: false,
             want_x: true,
             lobe_floor: 0.1,

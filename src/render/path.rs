@@ -17,7 +17,7 @@ use crate::accel::Ray;
 use crate::bsdf::{BsdfSample, Kernels, Lobe};
 use crate::math::sampler::Sampler;
 use crate::render::buffers::{SampleRecord, XSample};
-use crate::render::lights::power_heuristic;
+use crate::render::lights::{LightCtx, power_heuristic};
 use crate::render::shadow::{MAX_PANE_CROSSINGS, transmittance};
 use crate::render::surface::{Shading, offset_origin};
 use crate::render::world::World;
@@ -45,9 +45,10 @@ pub enum Prev {
     Camera,
     /// A delta reflection: no light sample could have produced what follows.
     Delta,
-    /// A non-delta vertex at `p`, whose BSDF density for this direction (times the
-    /// transmission-lobe probabilities of the panes crossed since) is `pdf`.
-    Vertex { p: Vec3, pdf: f32 },
+    /// A non-delta vertex (as light selection saw it), whose BSDF density for this
+    /// direction (times the transmission-lobe probabilities of the panes crossed since) is
+    /// `pdf`.
+    Vertex { ctx: LightCtx, pdf: f32 },
 }
 
 /// A path's throughput and depth bookkeeping, shared by every integrator.
@@ -107,7 +108,7 @@ pub fn crosses_pane(bs: &BsdfSample) -> bool {
 fn direct(world: &World, sh: &Shading, wo: Vec3, sampler: &mut Sampler) -> Option<(Kernels, Vec3)> {
     let u_sel = sampler.next_1d();
     let u = sampler.next_2d();
-    let ls = world.lights.sample(sh.hit.p, u_sel, u)?;
+    let ls = world.lights.sample(&sh.light_ctx(), u_sel, u)?;
     let k = sh.eval_kernels(wo, ls.wi);
     if k == Kernels::default() {
         return None;
@@ -139,8 +140,8 @@ fn direct(world: &World, sh: &Shading, wo: Vec3, sampler: &mut Sampler) -> Optio
 pub fn emission_weight(world: &World, sh: &Shading, prev: Prev) -> f32 {
     match prev {
         Prev::Camera | Prev::Delta => 1.0,
-        Prev::Vertex { p, pdf } => {
-            power_heuristic(pdf, world.lights.pdf_triangle(sh.hit.prim, p, sh.hit.p))
+        Prev::Vertex { ctx, pdf } => {
+            power_heuristic(pdf, world.lights.pdf_triangle(sh.hit.prim, &ctx, sh.hit.p))
         }
     }
 }
@@ -163,9 +164,9 @@ pub fn radiance(
             l += beta
                 * match prev {
                     Prev::Camera | Prev::Delta => world.lights.escaped_radiance(ray.dir),
-                    Prev::Vertex { pdf, .. } => {
-                        world.lights.escaped_radiance_mis(ray.dir, Some(pdf))
-                    }
+                    Prev::Vertex { ctx, pdf } => world
+                        .lights
+                        .escaped_radiance_mis(ray.dir, Some((&ctx, pdf))),
                 };
             break;
         };
@@ -197,14 +198,14 @@ pub fn radiance(
         }
         // MIS state: panes multiply the density of the last non-delta vertex.
         prev = match (crosses_pane(&bs), prev) {
-            (true, Prev::Vertex { p, pdf }) => Prev::Vertex {
-                p,
+            (true, Prev::Vertex { ctx, pdf }) => Prev::Vertex {
+                ctx,
                 pdf: pdf * bs.pdf,
             },
             (true, other) => other,
             (false, _) if bs.delta => Prev::Delta,
             (false, _) => Prev::Vertex {
-                p: hit.p,
+                ctx: sh.light_ctx(),
                 pdf: bs.pdf,
             },
         };
@@ -307,7 +308,7 @@ pub fn camera_sample(
                 (false, false) => (
                     2,
                     Prev::Vertex {
-                        p: hit.p,
+                        ctx: sh.light_ctx(),
                         pdf: bs.pdf,
                     },
                 ),

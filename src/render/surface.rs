@@ -9,6 +9,7 @@
 use crate::accel::{Hit, Ray};
 use crate::bsdf::{Bsdf, BsdfSample, Kernels};
 use crate::math::Frame;
+use crate::render::lights::LightCtx;
 use crate::render::world::World;
 use crate::scene::material::SurfacePoint;
 use glam::{Vec2, Vec3};
@@ -220,6 +221,19 @@ impl Shading {
     #[inline]
     pub fn abs_cos(&self, wi: Vec3) -> f32 {
         wi.dot(self.frame.n).abs()
+    }
+
+    /// What light selection needs of this point: position, the viewer-side geometric
+    /// normal (a direction below it contributes nothing, see the policy above), and whether
+    /// light from behind counts (only a rough transmission lobe evaluates there; a smooth
+    /// pane's delta lobe cannot be reached by light sampling).
+    #[inline]
+    pub fn light_ctx(&self) -> LightCtx {
+        LightCtx {
+            p: self.hit.p,
+            n: self.ng,
+            transmits: self.bsdf.params.transparency > 0.0 && !self.bsdf.is_smooth(),
+        }
     }
 
     /// Origin for a ray leaving this point in direction `dir`.

@@ -10,7 +10,7 @@
 use crate::accel::{Accel, Backend, Hit, Ray, Triangle};
 use crate::bsdf::Bsdf;
 use crate::math::sampler::{hash_combine, u32_to_unit};
-use crate::render::lights::LightSet;
+use crate::render::lights::{LightSampler, LightSet};
 use crate::render::surface::SurfaceHit;
 use crate::scene::material::SurfacePoint;
 use crate::scene::{AlphaMode, Scene};
@@ -94,13 +94,24 @@ impl Geometry {
 }
 
 impl<'s> World<'s> {
+    /// The world with the default light selection ([`LightSampler::Tree`]).
     pub fn new(scene: &'s Scene, backend: Backend) -> Self {
-        Self::assemble(scene, Geometry::build(scene, backend))
+        Self::with_light_sampler(scene, backend, LightSampler::default())
+    }
+
+    pub fn with_light_sampler(scene: &'s Scene, backend: Backend, lights: LightSampler) -> Self {
+        Self::assemble_with(scene, Geometry::build(scene, backend), lights)
     }
 
     /// The world of `scene` around geometry built from a scene with the same meshes (its
-    /// materials, lights, environment and cameras may differ).
+    /// materials, lights, environment and cameras may differ), with the default light
+    /// selection.
     pub fn assemble(scene: &'s Scene, g: Geometry) -> Self {
+        Self::assemble_with(scene, g, LightSampler::default())
+    }
+
+    /// [`World::assemble`] with a chosen light selection.
+    pub fn assemble_with(scene: &'s Scene, g: Geometry, light_sampler: LightSampler) -> Self {
         assert_eq!(
             g.triangles.len(),
             scene.triangle_count(),
@@ -137,7 +148,7 @@ impl<'s> World<'s> {
             .iter()
             .map(|p| scene.meshes[p.mesh as usize].material)
             .collect();
-        let lights = LightSet::new(scene, &prims, &triangles, center, radius);
+        let lights = LightSet::new(scene, &prims, &triangles, radius, light_sampler);
         World {
             scene,
             accel,

@@ -1,54 +1,84 @@
-//! The lights the integrator samples for next-event estimation, chosen by power: emissive
-//! triangles (sampled by area), point and spot lights, directional lights, the sun disk and
-//! the environment (importance-sampled). Also the densities that MIS needs when a BSDF-sampled
-//! ray finds a light by itself.
+//! The lights the integrator samples for next-event estimation, and the densities MIS needs
+//! when a BSDF-sampled ray finds a light by itself.
 //!
-//! Densities are per unit solid angle at the receiving point and include the probability of
-//! choosing the light; delta lights report their selection probability and `delta = true`.
+//! Lights: emissive triangles, point and spot lights (the *finite* lights), and directional
+//! lights, sun disks and the environment (the *distant* lights). Which light a shading point
+//! samples is decided by one rule, [`LightSampler::Tree`] (the default):
+//!
+//! - The finite lights sit in a light hierarchy (`tree.rs`, Conty Estevez & Kulla 2018):
+//!   each is chosen with a probability that follows its importance at the point, from
+//!   distance, the emitters' orientation and the receiver's normal (`bounds.rs`).
+//! - The distant lights as a group and the hierarchy as a whole each get **half** of the
+//!   selection probability, whatever their power, when both can reach the point; all of it
+//!   when only one can. Within the group, distant lights are chosen in proportion to their
+//!   power. Why a fixed half: a distant light's contribution indoors is decided by the
+//!   windows it shines through, which no bound knows; comparing its power (or unoccluded
+//!   irradiance) with the lamps' sends most shadow rays to a sun most points cannot see.
+//!   A fixed half costs at most a factor of two in variance for the points the group lights
+//!   and for those the lamps light, and starves neither. (pbrt-v4 gives each infinite light a
+//!   share equal to the hierarchy's; with one sun that is the same rule.) Among themselves
+//!   distant lights share the same apertures, so their powers compare fairly.
+//! - "Can reach" uses the receiver's side: an opaque receiver takes nothing from below its
+//!   geometric horizon (a distant light wholly below it, or a finite cluster wholly behind
+//!   it, gets probability zero); a receiver with rough transmission takes light from both
+//!   sides.
+//!
+//! [`LightSampler::Power`] is the former rule, kept as a runtime setting for before/after
+//! comparisons: every light in proportion to its power, wherever the point is.
+//!
+//! The selection probability is a pure function of the receiver ([`LightCtx`]: point,
+//! normal, side rule) and the light, so [`LightSet::pmf`], the densities for MIS
+//! ([`LightSet::pdf_triangle`], [`LightSet::escaped_radiance_mis`]) and sampling agree to the
+//! last bit. Sampling is allocation-free. Densities are per unit solid angle at the receiving
+//! point and include the selection probability; delta lights report the selection
+//! probability and `delta = true`.
 
+mod bounds;
+mod emitter;
 mod envmap;
+mod tree;
 
 use crate::accel::Triangle;
 use crate::math::distribution::Distribution1D;
-use crate::math::{Frame, luminance, warp};
+use crate::math::{luminance, warp};
 use crate::render::world::PrimRef;
 use crate::scene::{Light, Scene};
+use bounds::LightBounds;
+use emitter::{Emitter, mean};
 use envmap::EnvSampler;
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
+use tree::LightTree;
 
-#[derive(Clone, Debug)]
-enum LightKind {
-    /// An emissive triangle: its primitive, first vertex, edges, unit normal and area.
-    Triangle {
-        prim: u32,
-        v0: Vec3,
-        e1: Vec3,
-        e2: Vec3,
-        n: Vec3,
-        area: f32,
-    },
-    Point {
-        position: Vec3,
-        intensity: Vec3,
-    },
-    Spot {
-        position: Vec3,
-        direction: Vec3,
-        intensity: Vec3,
-        cos_inner: f32,
-        cos_outer: f32,
-    },
-    Directional {
-        direction: Vec3,
-        irradiance: Vec3,
-    },
-    Sun {
-        direction: Vec3,
-        cos_max: f32,
-        radiance: Vec3,
-    },
-    Environment,
+/// How next-event estimation chooses a light (written into `meta.json`).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum LightSampler {
+    /// Light hierarchy for finite lights, half the probability for distant ones (default).
+    #[default]
+    Tree,
+    /// Every light in proportion to its power, wherever the shading point (the former rule).
+    Power,
+}
+
+/// What light selection knows of the receiving point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightCtx {
+    pub p: Vec3,
+    /// Unit geometric normal on the viewer's side.
+    pub n: Vec3,
+    /// Light from behind the surface counts (the BSDF has a rough transmission lobe).
+    pub transmits: bool,
 }
 
 /// A sampled point on an emissive triangle.
@@ -75,11 +105,20 @@ pub struct LightSample {
     pub value: Vec3,
     pub pdf: f32,
     pub delta: bool,
+    /// The light's number (see [`LightSet::pmf`]).
+    pub light: u32,
 }
 
 pub struct LightSet {
-    kinds: Vec<LightKind>,
-    select: Option<Distribution1D>,
+    /// Finite lights first (`0..n_finite`, the hierarchy's light numbers), then distant ones.
+    emitters: Vec<Emitter>,
+    n_finite: usize,
+    tree: LightTree,
+    /// Weight of each distant light within its group (its power).
+    distant_weight: Vec<f32>,
+    /// Selection by power (the [`LightSampler::Power`] rule).
+    power: Option<Distribution1D>,
+    strategy: LightSampler,
     /// Light index of each primitive (u32::MAX when it does not emit).
     prim_light: Vec<u32>,
     env: Option<EnvSampler>,
@@ -92,48 +131,67 @@ impl LightSet {
         scene: &Scene,
         prims: &[PrimRef],
         tris: &[Triangle],
-        _center: Vec3,
         radius: f32,
+        strategy: LightSampler,
     ) -> Self {
-        let mut kinds = Vec::new();
+        let mut emitters = Vec::new();
+        let mut bounds = Vec::new();
         let mut power = Vec::new();
         let mut prim_light = vec![u32::MAX; prims.len()];
         let disk = PI * radius * radius;
+        let env = scene.environment.as_ref().and_then(EnvSampler::new);
+        // Finite lights: emissive triangles, then point and spot lights.
         for (i, pr) in prims.iter().enumerate() {
             let mat = &scene.materials[scene.meshes[pr.mesh as usize].material as usize];
-            if !mat.is_emissive() {
-                continue;
-            }
             let t = tris[i];
-            let area = 0.5 * (t.v1 - t.v0).cross(t.v2 - t.v0).length();
-            if !(area > 0.0) {
+            let (e1, e2) = (t.v1 - t.v0, t.v2 - t.v0);
+            let area = 0.5 * e1.cross(e2).length();
+            let phi = mean(mat.emission) * area;
+            if !mat.is_emissive() || !(area > 0.0) || !(phi > 0.0 && phi.is_finite()) {
                 continue;
             }
-            let sides = if mat.emission_two_sided { 2.0 } else { 1.0 };
-            prim_light[i] = kinds.len() as u32;
-            let (e1, e2) = (t.v1 - t.v0, t.v2 - t.v0);
-            kinds.push(LightKind::Triangle {
+            let n = e1.cross(e2).normalize();
+            prim_light[i] = emitters.len() as u32;
+            let e = Emitter::Triangle {
                 prim: i as u32,
                 v0: t.v0,
                 e1,
                 e2,
-                n: e1.cross(e2).normalize(),
+                n,
                 area,
+            };
+            let two = mat.emission_two_sided;
+            power.push(e.power(luminance(mat.emission), two, disk, None));
+            emitters.push(e);
+            bounds.push(LightBounds {
+                lo: t.v0.min(t.v1).min(t.v2),
+                hi: t.v0.max(t.v1).max(t.v2),
+                axis: n,
+                theta_o: 0.0,
+                theta_e: 0.5 * PI,
+                phi,
+                two_sided: two,
             });
-            power.push(luminance(mat.emission) * area * PI * sides);
         }
-        let mut sun_indices = Vec::new();
         for l in &scene.lights {
-            let (kind, p) = match *l {
+            let (e, b) = match *l {
                 Light::Point {
                     position,
                     intensity,
                 } => (
-                    LightKind::Point {
+                    Emitter::Point {
                         position,
                         intensity,
                     },
-                    4.0 * PI * luminance(intensity),
+                    LightBounds {
+                        lo: position,
+                        hi: position,
+                        axis: Vec3::Z,
+                        theta_o: PI,
+                        theta_e: 0.5 * PI,
+                        phi: mean(intensity),
+                        two_sided: false,
+                    },
                 ),
                 Light::Spot {
                     position,
@@ -144,63 +202,75 @@ impl LightSet {
                 } => {
                     let cos_outer = outer_cone.cos();
                     let cos_inner = inner_cone.cos().max(cos_outer + 1e-6);
-                    let p = 2.0 * PI * (1.0 - 0.5 * (cos_inner + cos_outer)) * luminance(intensity);
-                    (
-                        LightKind::Spot {
-                            position,
-                            direction: direction.normalize(),
-                            intensity,
-                            cos_inner,
-                            cos_outer,
-                        },
-                        p,
-                    )
+                    let direction = direction.normalize();
+                    let e = Emitter::Spot {
+                        position,
+                        direction,
+                        intensity,
+                        cos_inner,
+                        cos_outer,
+                    };
+                    let b = LightBounds {
+                        lo: position,
+                        hi: position,
+                        axis: direction,
+                        theta_o: 0.0,
+                        theta_e: cos_outer.clamp(-1.0, 1.0).acos(),
+                        phi: mean(intensity),
+                        two_sided: false,
+                    };
+                    (e, b)
                 }
+                _ => continue,
+            };
+            if !(b.phi > 0.0 && b.phi.is_finite() && b.lo.is_finite()) {
+                continue;
+            }
+            power.push(e.power(0.0, false, disk, None));
+            emitters.push(e);
+            bounds.push(b);
+        }
+        let n_finite = emitters.len();
+        // Distant lights: directional, sun disks, the environment.
+        let mut sun_indices = Vec::new();
+        for l in &scene.lights {
+            let e = match *l {
                 Light::Directional {
                     direction,
                     irradiance,
-                } => (
-                    LightKind::Directional {
-                        direction: direction.normalize(),
-                        irradiance,
-                    },
-                    disk * luminance(irradiance),
-                ),
+                } => Emitter::Directional {
+                    direction: direction.normalize(),
+                    irradiance,
+                },
                 Light::Sun {
                     direction,
                     half_angle,
                     radiance,
                 } => {
-                    let cos_max = half_angle.cos();
-                    sun_indices.push(kinds.len() as u32);
-                    let solid = 2.0 * PI * (1.0 - cos_max);
-                    (
-                        LightKind::Sun {
-                            direction: direction.normalize(),
-                            cos_max,
-                            radiance,
-                        },
-                        disk * solid * luminance(radiance),
-                    )
+                    sun_indices.push(emitters.len() as u32);
+                    Emitter::Sun {
+                        direction: direction.normalize(),
+                        cos_max: half_angle.cos(),
+                        radiance,
+                    }
                 }
+                _ => continue,
             };
-            kinds.push(kind);
-            power.push(p);
+            power.push(e.power(0.0, false, disk, None));
+            emitters.push(e);
         }
-        let env = scene.environment.as_ref().and_then(EnvSampler::new);
         let env_index = env.as_ref().map(|e| {
-            kinds.push(LightKind::Environment);
-            power.push(disk * 4.0 * PI * e.mean_luminance());
-            (kinds.len() - 1) as u32
+            power.push(Emitter::Environment.power(0.0, false, disk, Some(e)));
+            emitters.push(Emitter::Environment);
+            (emitters.len() - 1) as u32
         });
-        let select = if kinds.is_empty() {
-            None
-        } else {
-            Some(Distribution1D::new(&power))
-        };
         LightSet {
-            kinds,
-            select,
+            n_finite,
+            tree: LightTree::build(&bounds),
+            distant_weight: power[n_finite..].to_vec(),
+            power: (!emitters.is_empty()).then(|| Distribution1D::new(&power)),
+            emitters,
+            strategy,
             prim_light,
             env,
             env_index,
@@ -209,11 +279,107 @@ impl LightSet {
     }
 
     pub fn is_empty(&self) -> bool {
-        self.kinds.is_empty()
+        self.emitters.is_empty()
+    }
+
+    /// Number of lights (the range of light numbers [`LightSet::pmf`] takes).
+    pub fn len(&self) -> usize {
+        self.emitters.len()
+    }
+
+    pub fn strategy(&self) -> LightSampler {
+        self.strategy
     }
 
     pub fn environment(&self) -> Option<&EnvSampler> {
         self.env.as_ref()
+    }
+
+    /// Light number of an emissive primitive.
+    pub fn triangle_light(&self, prim: u32) -> Option<u32> {
+        self.prim_light
+            .get(prim as usize)
+            .copied()
+            .filter(|&l| l != u32::MAX)
+    }
+
+    /// The probability of the distant group at `ctx` (that of the hierarchy is one minus
+    /// it) and the sum of the weights of the distant lights that reach the point; None when
+    /// no light can reach it.
+    #[inline]
+    fn distant_share(&self, ctx: &LightCtx) -> Option<(f32, f32)> {
+        let mut sum = 0.0;
+        for (j, e) in self.emitters[self.n_finite..].iter().enumerate() {
+            if e.distant_reaches(ctx.n, ctx.transmits) {
+                sum += self.distant_weight[j];
+            }
+        }
+        let tree = !self.tree.is_empty() && self.tree.root_importance(ctx) > 0.0;
+        match (tree, sum > 0.0) {
+            (true, true) => Some((0.5, sum)),
+            (false, true) => Some((1.0, sum)),
+            (true, false) => Some((0.0, sum)),
+            (false, false) => None,
+        }
+    }
+
+    /// Choose a light for the receiver `ctx` with the uniform number `u`: (light number,
+    /// probability). None when no light can reach the point.
+    #[inline]
+    pub fn select(&self, ctx: &LightCtx, u: f32) -> Option<(u32, f32)> {
+        if self.strategy == LightSampler::Power {
+            let (i, p, _) = self.power.as_ref()?.sample(u);
+            return Some((i as u32, p));
+        }
+        let (p_dist, sum) = self.distant_share(ctx)?;
+        if u < p_dist {
+            let target = (u / p_dist) * sum;
+            let mut acc = 0.0;
+            let mut chosen = None;
+            for (j, e) in self.emitters[self.n_finite..].iter().enumerate() {
+                if e.distant_reaches(ctx.n, ctx.transmits) && self.distant_weight[j] > 0.0 {
+                    chosen = Some(j);
+                    acc += self.distant_weight[j];
+                    if target < acc {
+                        break;
+                    }
+                }
+            }
+            let j = chosen?;
+            Some((
+                (self.n_finite + j) as u32,
+                p_dist * (self.distant_weight[j] / sum),
+            ))
+        } else {
+            let u = ((u - p_dist) / (1.0 - p_dist)).clamp(0.0, 1.0 - f32::EPSILON / 2.0);
+            let (l, p) = self.tree.sample(ctx, u)?;
+            Some((l, (1.0 - p_dist) * p))
+        }
+    }
+
+    /// Probability that [`LightSet::select`] chooses light `light` for the receiver `ctx`.
+    #[inline]
+    pub fn pmf(&self, ctx: &LightCtx, light: u32) -> f32 {
+        let l = light as usize;
+        if l >= self.emitters.len() {
+            return 0.0;
+        }
+        if self.strategy == LightSampler::Power {
+            return self.power.as_ref().map_or(0.0, |d| d.pmf[l]);
+        }
+        let Some((p_dist, sum)) = self.distant_share(ctx) else {
+            return 0.0;
+        };
+        if l >= self.n_finite {
+            if p_dist == 0.0 || !self.emitters[l].distant_reaches(ctx.n, ctx.transmits) {
+                return 0.0;
+            }
+            p_dist * (self.distant_weight[l - self.n_finite] / sum)
+        } else if p_dist < 1.0 {
+            (1.0 - p_dist) * self.tree.pmf(ctx, light)
+        } else {
+            0.0
+        }
     }
 
     /// Radiance of the distant lights (environment plus sun disks) along an escaping ray.
@@ -221,184 +387,76 @@ impl LightSet {
         self.escaped_radiance_mis(dir, None)
     }
 
-    /// Radiance along an escaping ray; with `bsdf_pdf`, each distant light's term carries its
-    /// MIS weight against that BSDF density (power heuristic), without it weight 1.
-    pub fn escaped_radiance_mis(&self, dir: Vec3, bsdf_pdf: Option<f32>) -> Vec3 {
-        let Some(sel) = &self.select else {
-            return Vec3::ZERO;
-        };
-        let weight = |light: u32, pdf: f32| match bsdf_pdf {
-            Some(b) => power_heuristic(b, sel.pmf[light as usize] * pdf),
+    /// Radiance along an escaping ray; with `from = (receiver, bsdf_pdf)`, each distant
+    /// light's term carries its MIS weight (power heuristic) against that BSDF density, with
+    /// the light density light sampling would have had at that receiver; without it weight 1.
+    pub fn escaped_radiance_mis(&self, dir: Vec3, from: Option<(&LightCtx, f32)>) -> Vec3 {
+        let weight = |light: u32| match from {
+            Some((ctx, b)) => power_heuristic(b, self.pdf_distant(light, ctx, dir)),
             None => 1.0,
         };
         let mut l = Vec3::ZERO;
         if let (Some(e), Some(i)) = (&self.env, self.env_index) {
-            let w = if bsdf_pdf.is_some() {
-                weight(i, e.pdf(dir))
-            } else {
-                1.0
-            };
-            l += e.radiance(dir) * w;
+            l += e.radiance(dir) * weight(i);
         }
         for &i in &self.sun_indices {
-            if let LightKind::Sun {
+            if let Emitter::Sun {
                 direction,
                 cos_max,
                 radiance,
-            } = self.kinds[i as usize]
+            } = self.emitters[i as usize]
             {
                 if dir.dot(direction) >= cos_max {
-                    l += radiance * weight(i, warp::uniform_cone_pdf(cos_max));
+                    l += radiance * weight(i);
                 }
             }
         }
         l
     }
 
-    /// Density (solid angle at `from`, selection included) with which light sampling would
-    /// have produced the point `p` on emissive primitive `prim` with unit normal `n`.
-    pub fn pdf_triangle(&self, prim: u32, from: Vec3, p: Vec3) -> f32 {
-        let (Some(sel), Some(&li)) = (&self.select, self.prim_light.get(prim as usize)) else {
+    /// Density (solid angle at `ctx.p`, selection included) with which light sampling would
+    /// have produced direction `dir` from distant light `light` (0 for delta and finite
+    /// lights).
+    pub fn pdf_distant(&self, light: u32, ctx: &LightCtx, dir: Vec3) -> f32 {
+        let pdf = match self.emitters.get(light as usize) {
+            Some(Emitter::Environment) => self.env.as_ref().map_or(0.0, |e| e.pdf(dir)),
+            Some(&Emitter::Sun {
+                direction, cos_max, ..
+            }) if dir.dot(direction) >= cos_max => warp::uniform_cone_pdf(cos_max),
+            _ => return 0.0,
+        };
+        self.pmf(ctx, light) * pdf
+    }
+
+    /// Density (solid angle at `ctx.p`, selection included) with which light sampling would
+    /// have produced the point `p` on emissive primitive `prim`.
+    pub fn pdf_triangle(&self, prim: u32, ctx: &LightCtx, p: Vec3) -> f32 {
+        let Some(li) = self.triangle_light(prim) else {
             return 0.0;
         };
-        if li == u32::MAX {
-            return 0.0;
-        }
-        let LightKind::Triangle { n, area, .. } = self.kinds[li as usize] else {
+        let Emitter::Triangle { n, area, .. } = self.emitters[li as usize] else {
             return 0.0;
         };
-        let d = p - from;
+        let d = p - ctx.p;
         let d2 = d.length_squared();
         let cos = (n.dot(d) / d2.sqrt()).abs();
-        if cos <= 0.0 || area <= 0.0 {
+        if !(cos > 0.0) {
             return 0.0;
         }
-        sel.pmf[li as usize] * d2 / (cos * area)
+        self.pmf(ctx, li) * d2 / (cos * area)
     }
 
-    /// Sample a light as seen from point `p`. `value` is the unoccluded radiance arriving
-    /// (before the emitter's face rule for triangles, which the caller applies).
-    pub fn sample(&self, p: Vec3, u_sel: f32, u: Vec2) -> Option<LightSample> {
-        let sel = self.select.as_ref()?;
-        let (i, prob, _) = sel.sample(u_sel);
-        match &self.kinds[i] {
-            &LightKind::Triangle {
-                prim,
-                v0,
-                e1,
-                e2,
-                n,
-                area,
-            } => {
-                let b = warp::square_to_uniform_triangle(u);
-                let q = v0 + e1 * b.x + e2 * b.y;
-                let d = q - p;
-                let d2 = d.length_squared();
-                let dist = d2.sqrt();
-                let wi = d / dist;
-                let cos = n.dot(wi).abs();
-                if !(cos > 1e-7) || !(dist > 0.0) {
-                    return None;
-                }
-                Some(LightSample {
-                    wi,
-                    dist,
-                    point: Some(LightPoint { p: q, n, prim, b }),
-                    value: Vec3::ZERO, // filled by the caller from the material
-                    pdf: prob * d2 / (cos * area),
-                    delta: false,
-                })
-            }
-            LightKind::Point {
-                position,
-                intensity,
-            } => {
-                let d = *position - p;
-                let d2 = d.length_squared();
-                let dist = d2.sqrt();
-                Some(LightSample {
-                    wi: d / dist,
-                    dist,
-                    point: None,
-                    value: *intensity / d2,
-                    pdf: prob,
-                    delta: true,
-                })
-            }
-            LightKind::Spot {
-                position,
-                direction,
-                intensity,
-                cos_inner,
-                cos_outer,
-            } => {
-                let d = *position - p;
-                let d2 = d.length_squared();
-                let dist = d2.sqrt();
-                let wi = d / dist;
-                let cos = (-wi).dot(*direction);
-                let falloff = smooth_falloff(cos, *cos_outer, *cos_inner);
-                if falloff <= 0.0 {
-                    return None;
-                }
-                Some(LightSample {
-                    wi,
-                    dist,
-                    point: None,
-                    value: *intensity * falloff / d2,
-                    pdf: prob,
-                    delta: true,
-                })
-            }
-            LightKind::Directional {
-                direction,
-                irradiance,
-            } => Some(LightSample {
-                wi: -*direction,
-                dist: f32::INFINITY,
-                point: None,
-                value: *irradiance,
-                pdf: prob,
-                delta: true,
-            }),
-            LightKind::Sun {
-                direction,
-                cos_max,
-                radiance,
-            } => {
-                let local = warp::square_to_uniform_cone(u, *cos_max);
-                let wi = Frame::from_normal(*direction).to_world(local).normalize();
-                Some(LightSample {
-                    wi,
-                    dist: f32::INFINITY,
-                    point: None,
-                    value: *radiance,
-                    pdf: prob * warp::uniform_cone_pdf(*cos_max),
-                    delta: false,
-                })
-            }
-            LightKind::Environment => {
-                let env = self.env.as_ref()?;
-                let (wi, pdf) = env.sample(u)?;
-                Some(LightSample {
-                    wi,
-                    dist: f32::INFINITY,
-                    point: None,
-                    value: env.radiance(wi),
-                    pdf: prob * pdf,
-                    delta: false,
-                })
-            }
-        }
+    /// Sample a light for the receiver `ctx`: `u_sel` chooses the light, `u` the point or
+    /// direction on it. `value` is the unoccluded radiance arriving (for triangles left to
+    /// the caller, who applies the emitter's face rule and textures).
+    #[inline]
+    pub fn sample(&self, ctx: &LightCtx, u_sel: f32, u: Vec2) -> Option<LightSample> {
+        let (i, prob) = self.select(ctx, u_sel)?;
+        let mut ls = self.emitters[i as usize].sample(ctx.p, u, self.env.as_ref())?;
+        ls.pdf *= prob;
+        ls.light = i;
+        (ls.pdf > 0.0).then_some(ls)
     }
-}
-
-/// glTF's spot falloff: smoothstep-free linear ramp in cos between the cones, squared
-/// (as the glTF spec's reference implementation suggests).
-#[inline]
-fn smooth_falloff(cos: f32, cos_outer: f32, cos_inner: f32) -> f32 {
-    let t = ((cos - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
-    t * t
 }
 
 /// Power heuristic (beta = 2) weight of strategy `a` against `b`.

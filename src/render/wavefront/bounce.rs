@@ -22,7 +22,7 @@ pub fn light_request(
     u_sel: f32,
     u: Vec2,
 ) -> Option<(LightRay, Kernels)> {
-    let ls = world.lights.sample(sh.hit.p, u_sel, u)?;
+    let ls = world.lights.sample(&sh.light_ctx(), u_sel, u)?;
     let k = sh.eval_kernels(wo, ls.wi);
     if k == Kernels::default() {
         return None;
@@ -67,9 +67,9 @@ pub fn shade(b: &mut Batch) {
             path.l += beta
                 * match path.prev {
                     Prev::Camera | Prev::Delta => world.lights.escaped_radiance(ray.dir),
-                    Prev::Vertex { pdf, .. } => {
-                        world.lights.escaped_radiance_mis(ray.dir, Some(pdf))
-                    }
+                    Prev::Vertex { ctx, pdf } => world
+                        .lights
+                        .escaped_radiance_mis(ray.dir, Some((&ctx, pdf))),
                 };
             path.alive = false;
             continue;
@@ -114,14 +114,14 @@ pub fn shade(b: &mut Batch) {
         }
         // MIS state: panes multiply the density of the last non-delta vertex.
         path.prev = match (crosses_pane(&bs), path.prev) {
-            (true, Prev::Vertex { p, pdf }) => Prev::Vertex {
-                p,
+            (true, Prev::Vertex { ctx, pdf }) => Prev::Vertex {
+                ctx,
                 pdf: pdf * bs.pdf,
             },
             (true, other) => other,
             (false, _) if bs.delta => Prev::Delta,
             (false, _) => Prev::Vertex {
-                p: hit.p,
+                ctx: sh.light_ctx(),
                 pdf: bs.pdf,
             },
         };

@@ -133,7 +133,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
                     (false, false) => (
                         2,
                         Prev::Vertex {
-                            p: hit.p,
+                            ctx: sh.light_ctx(),
                             pdf: bs.pdf,
                         },
                     ),
