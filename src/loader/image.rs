@@ -1,11 +1,12 @@
 //! Decoding texture and environment images into linear float texels.
 //!
-//! PNG and JPEG (8- and 16-bit, grey or colour, with or without alpha) go through the `image`
-//! crate; OpenEXR (half or float, R/G/B with optional A) through the `exr` crate. The format is
-//! told by the file's first bytes, not its name. Colour textures (base colour, emission) are
-//! sRGB-decoded here, alpha and data textures (normals, roughness/metallic, transmission,
-//! specular) are kept as stored, EXR is linear already. Image sizes are read from the header
-//! and checked against [`limits`](super::limits) before any pixel memory is allocated.
+//! PNG, JPEG and WebP (8- and 16-bit, grey or colour, with or without alpha; WebP lossy or
+//! lossless, for `EXT_texture_webp`) go through the `image` crate; OpenEXR (half or float,
+//! R/G/B with optional A) through the `exr` crate. The format is told by the file's first
+//! bytes, not its name. Colour textures (base colour, emission) are sRGB-decoded here, alpha
+//! and data textures (normals, roughness/metallic, transmission, specular) are kept as
+//! stored, EXR is linear already. Image sizes are read from the header and checked against
+//! [`limits`](super::limits) before any pixel memory is allocated.
 
 use super::error::LoadError;
 use super::limits::{MAX_TEXTURE_DIM, MAX_TEXTURE_PIXELS};

@@ -40,6 +40,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_volume",
     "KHR_texture_transform",
     "KHR_lights_punctual",
+    "EXT_texture_webp",
 ];
 
 /// Load a `.gltf` or `.glb` file; references resolve inside `resolver.root`.
@@ -147,6 +148,7 @@ fn load(bytes: &[u8], file: &Path, resolver: Option<Resolver>) -> Result<Scene, 
     // Every required extension was checked above; the `gltf` crate's validation refuses the
     // ones it does not model itself (quantisation, meshopt, specular-glossiness).
     json.extensions_required.clear();
+    texture::prefer_webp_sources(&mut json);
     precheck(&json, file)?;
     let doc = gltf::Document::from_json(json)
         .map_err(|e| LoadError::invalid(file, format!("invalid glTF: {e}")))?;
@@ -334,7 +336,7 @@ pub fn conversion_hint(ext: &str) -> String {
     match ext {
         "KHR_draco_mesh_compression" => "Draco geometry is not decoded; re-encode it with meshopt (which epbr decodes) or without compression, e.g. `gltf-transform meshopt in.glb out.glb`, or re-export from Blender with compression off".into(),
         "KHR_texture_basisu" | "EXT_texture_basisu" => "Basis/KTX2 textures are not decoded; convert them to PNG (e.g. KTX-Software: `ktx extract --transcode rgba8 tex.ktx2 tex.png`, then point the images at the PNGs), or export the model before `gltf-transform uastc`/`etc1s`".into(),
-        "EXT_texture_webp" | "EXT_texture_avif" => "convert its textures to PNG or JPEG, e.g. `gltf-transform png in.glb out.glb`".into(),
+        "EXT_texture_avif" => "convert its textures to PNG or JPEG, e.g. `gltf-transform png in.glb out.glb`".into(),
         _ => "see docs/conventions.md for the extensions epbr reads".into(),
     }
 }

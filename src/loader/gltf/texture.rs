@@ -27,6 +27,24 @@ pub enum ImageSource {
     Missing,
 }
 
+/// `EXT_texture_webp`: a texture whose extension names a WebP image uses it (Blender's WebP
+/// option writes it as the only source, the extension required; a core `source` is then a
+/// fallback for viewers without WebP). Done on the JSON before validation, which refuses a
+/// texture without a core source.
+pub fn prefer_webp_sources(json: &mut gltf::json::Root) {
+    for t in &mut json.textures {
+        let webp = t
+            .extensions
+            .as_ref()
+            .and_then(|e| e.others.get("EXT_texture_webp"))
+            .and_then(|w| w.get("source"))
+            .and_then(|s| s.as_u64());
+        if let Some(i) = webp.and_then(|i| u32::try_from(i).ok()) {
+            t.source = gltf::json::Index::new(i);
+        }
+    }
+}
+
 /// The source of every image of the document, in order.
 pub fn image_sources(doc: &gltf::Document) -> Vec<ImageSource> {
     let json = doc.as_json();
