@@ -8,6 +8,8 @@
 //! * `living-room`: glTF room lit through windows by a Preetham sky (EXR) and a sun disk.
 //! * `kitchen`: glTF kitchen with tiles, metals, rough glass doors, area and punctual lights.
 //! * `material-spheres`: glTF grid of spheres sweeping the ePBR parameters under the sky.
+//! * `daylit-room`: the light-sampling benchmark: a sun through open windows, a point light, a
+//!   spot light and an emissive panel, all in one glTF (no scene file).
 //! * `large-interior` (only when named, not bundled: about 30 MB): the living room with about
 //!   290k triangles of clutter, for the speed benchmark (`benches/speed_table.py`).
 //!
@@ -18,6 +20,8 @@
 
 #[path = "make_scenes/cbox.rs"]
 mod cbox;
+#[path = "make_scenes/daylit.rs"]
+mod daylit;
 #[path = "make_scenes/geom.rs"]
 mod geom;
 #[path = "make_scenes/gltf.rs"]
@@ -65,6 +69,9 @@ fn main() {
     }
     if want("material-spheres") {
         spheres::write(&root);
+    }
+    if want("daylit-room") {
+        daylit::write(&root);
     }
     if only.iter().any(|o| o == "large-interior") {
         std::fs::create_dir_all(&root).unwrap();

@@ -242,6 +242,24 @@ impl Doc {
         )
     }
 
+    /// A directional light travelling along `dir`; `lux` is its illuminance (glTF units).
+    /// The node's position does not matter to renderers (it helps editors show it).
+    pub fn directional_light(
+        &mut self,
+        name: &str,
+        pos: Vec3,
+        dir: Vec3,
+        color: [f32; 3],
+        lux: f32,
+    ) -> usize {
+        self.light(
+            name,
+            json!({ "type": "directional", "color": color, "intensity": lux }),
+            pos,
+            dir,
+        )
+    }
+
     /// A spot light pointing along `dir`; cone half-angles in degrees.
     pub fn spot_light(
         &mut self,
