@@ -39,13 +39,15 @@ pub struct ComposeOutcome {
     pub warnings: Vec<String>,
 }
 
-/// Read the buffers `input` names (see [`ComposeJob::input`]).
-pub fn read_input(input: &Path, with_beauty: bool) -> Result<Buffers, JobError> {
+/// Read the buffers `input` names (see [`ComposeJob::input`]); from a render folder, the
+/// groups in `needed` (see [`compose::needed`]).
+pub fn read_input(input: &Path, needed: &[compose::Ch]) -> Result<Buffers, JobError> {
+    let with_beauty = needed.contains(&compose::Ch::Beauty);
     let is_toml = input.extension().is_some_and(|e| e == "toml");
     let buf = if is_toml && input.is_file() {
         read_mapping(input)?
     } else if input.join("x.exr").is_file() {
-        read_render_dir(input, with_beauty)?
+        read_render_dir(input, needed)?
     } else if input.join(MAPPING_FILE).is_file() {
         read_mapping(&input.join(MAPPING_FILE))?
     } else {
@@ -98,7 +100,7 @@ fn run(job: &ComposeJob) -> Result<ComposeOutcome, JobError> {
         )));
     }
     let t0 = Instant::now();
-    let buf = read_input(&job.input, compose::needs_beauty(&job.settings))?;
+    let buf = read_input(&job.input, &compose::needed(&job.settings))?;
     let seconds_read = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let c = compose::compose(buf, &job.settings)?;

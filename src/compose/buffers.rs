@@ -372,6 +372,9 @@ pub fn check_finite(
     values: &[f32],
     inf_ok: impl Fn(usize) -> bool,
 ) -> Result<(), ComposeError> {
+    if values.iter().all(|v| v.is_finite()) {
+        return Ok(());
+    }
     for (i, &v) in values.iter().enumerate() {
         if v.is_finite() || (v == f32::INFINITY && inf_ok(i)) {
             continue;

@@ -180,6 +180,10 @@ fn ids(edit: &Edit, buf: &Buffers) -> Result<Vec<u32>, ComposeError> {
     }))
 }
 
+fn buf_missing_r(e: &Edit) -> ComposeError {
+    ComposeError::Edit(format!("--edit {}: there is no R buffer to edit", e.spec))
+}
+
 /// The error for an edit `mode` cannot honour, naming the mode that can.
 pub fn not_honoured(e: &Edit, p: Param, mode: Mode) -> ComposeError {
     ComposeError::Edit(format!(
@@ -219,7 +223,8 @@ pub fn apply(buf: &mut Buffers, edits: &[Edit], mode: Mode) -> Result<Vec<bool>,
     }
     let what = "an edit";
     let mut a = buf.rgb(Ch::A, what)?.to_vec();
-    let mut r = buf.scalar(Ch::R, what)?.to_vec();
+    // (R is needed only by an edit of it, which only screen-space mode, which reads R, takes.)
+    let mut r = buf.scalar_opt(Ch::R).map(|v| v.to_vec());
     let mut m = buf.scalar(Ch::M, what)?.to_vec();
     let mut t = buf.scalar(Ch::T, what)?.to_vec();
     let ks = buf.scalar(Ch::Ks, what)?.to_vec();
@@ -274,7 +279,10 @@ pub fn apply(buf: &mut Buffers, edits: &[Edit], mode: Mode) -> Result<Vec<bool>,
                             apply_op(a[i].z, op, 2),
                         )
                     }
-                    Param::Roughness => r[i] = apply_op(r[i], op, 0),
+                    Param::Roughness => {
+                        let r = r.as_mut().ok_or_else(|| buf_missing_r(e))?;
+                        r[i] = apply_op(r[i], op, 0)
+                    }
                     Param::Metallic => m[i] = apply_op(m[i], op, 0),
                     Param::Transparency => t[i] = apply_op(t[i], op, 0),
                     Param::Specular => ksm[i] = apply_op(ksm[i], op, 0),
@@ -300,7 +308,9 @@ pub fn apply(buf: &mut Buffers, edits: &[Edit], mode: Mode) -> Result<Vec<bool>,
         ));
     }
     buf.set_rgb(Ch::A, a);
-    buf.set_scalar(Ch::R, r);
+    if let Some(r) = r {
+        buf.set_scalar(Ch::R, r);
+    }
     buf.set_scalar(Ch::M, m);
     buf.set_scalar(Ch::T, t);
     buf.set_scalar(Ch::Ksm, ksm);

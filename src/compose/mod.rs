@@ -121,6 +121,33 @@ pub fn needs_beauty(s: &Settings) -> bool {
     s.mode == Mode::ScreenSpace && s.ssr_source == SsrSource::Beauty && !s.oracle
 }
 
+/// The channel groups a composition with these settings reads (a render folder's x.exr
+/// keeps only these as planes; every channel of the file is checked all the same).
+pub fn needed(s: &Settings) -> Vec<Ch> {
+    use Ch::*;
+    let mut v = vec![Alpha, ObjectId, MaterialId, Ksm];
+    let factors = [A, M, T, Ior, Ks, E];
+    match s.mode {
+        Mode::Exact => v.extend(factors.iter().chain(&[Le, S1, S2, Q, Lem])),
+        Mode::Layers => {
+            v.extend([Lem, Ld, Ls, Lt]);
+            if !s.edits.is_empty() {
+                v.extend(factors.iter().chain(&[S1, S2, Q]));
+            }
+        }
+        Mode::ScreenSpace => {
+            v.extend(factors.iter().chain(&[N, D, R, Le, B]));
+            if s.oracle {
+                v.push(Lm);
+            }
+            if needs_beauty(s) {
+                v.push(Beauty);
+            }
+        }
+    }
+    v
+}
+
 /// Check the settings against each other before any file is read.
 pub fn check_settings(s: &Settings) -> Result<Vec<Edit>, ComposeError> {
     if s.mode != Mode::ScreenSpace && s.oracle {

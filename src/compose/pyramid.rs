@@ -12,8 +12,8 @@
 //! `dir` and the texel's mean direction d_t), times the texel's directional coherence
 //! |Σ w d| / Σ w. So the result is an average of the values over the directions within the
 //! lobe and the footprint: the split-sum pre-filter, with the pixels of the image as samples
-//! of the incident radiance. Where no texel of similar direction is found, finer levels are
-//! used, down to the pixel itself.
+//! of the incident radiance. Where no texel of similar direction is found, coarser levels are
+//! tried, then finer ones down to the pixel itself.
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -119,8 +119,10 @@ impl DirPyramid {
             (None, Some((vb, _))) => return Some(vb),
             (None, None) => {}
         }
-        (0..lo)
-            .rev()
+        // Nothing of similar direction here: coarser levels (pixels of this one's weight 0,
+        // filled from around), then finer ones.
+        (hi + 1..=self.top_level())
+            .chain((0..lo).rev())
             .find_map(|l| self.at_level(l, x, y, dir, inv_s2).map(|(v, _)| v))
     }
 

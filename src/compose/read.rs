@@ -1,54 +1,44 @@
-//! Buffers from a render folder: `x.exr` (every channel checked), `beauty.exr` when asked,
+//! Buffers from a render folder: `x.exr` (every channel checked; the groups a composition
+//! needs become planes), `beauty.exr` when asked,
 //! and from `meta.json` the camera intrinsics and the names of materials and objects.
 
 use super::ComposeError;
 use super::buffers::{Buffers, Ch, Intrinsics, Names, Plane, check_finite};
 use crate::imageio::exr::{ExrImage, read_exr};
 use glam::Vec3;
+use rayon::prelude::*;
+use std::collections::HashMap;
 use std::path::Path;
 
-/// Read `dir/x.exr` (and `dir/beauty.exr` when `with_beauty`), `dir/meta.json` if present.
-pub fn read_render_dir(dir: &Path, with_beauty: bool) -> Result<Buffers, ComposeError> {
+/// Read `dir/x.exr` (and `dir/beauty.exr` when `needed` has [`Ch::Beauty`]) and
+/// `dir/meta.json` if present. Every channel of the files is checked; the groups in `needed`
+/// that the file has become planes (the caller reports the ones it lacks).
+pub fn read_render_dir(dir: &Path, needed: &[Ch]) -> Result<Buffers, ComposeError> {
     let xp = dir.join("x.exr");
     let x = read_exr(&xp).map_err(|e| ComposeError::Input(e.to_string()))?;
     let file = xp.display().to_string();
     let mut buf = Buffers::new(x.width, x.height, file.clone());
-    // Background (alpha = 0) decides where D and dist may be +inf.
-    let alpha = x.channel("alpha.A");
-    if let Some(a) = alpha {
-        check_finite(&file, "alpha.A", x.width, a, |_| false)?;
-    }
-    for (name, v) in &x.channels {
-        if name.ends_with(".I") {
-            continue;
-        }
-        let depth_like = name == "D.Z" || name == "dist.Z";
-        check_finite(&file, name, x.width, v, |i| {
-            depth_like && alpha.is_some_and(|a| a[i] == 0.0)
-        })?;
-    }
-    for ch in Ch::ALL {
-        if ch == Ch::Beauty {
-            continue;
-        }
-        if let Some(p) = plane(&x, ch) {
+    check_all(&x, &file)?;
+    let (w, h) = (x.width, x.height);
+    let mut channels: HashMap<String, Vec<f32>> = x.channels.into_iter().collect();
+    for &ch in needed.iter().filter(|&&c| c != Ch::Beauty) {
+        if let Some(p) = take_plane(&mut channels, ch, w * h) {
             buf.insert(ch, p, format!("{file} ({})", ch.exr_names().join(" ")))?;
         }
     }
-    if with_beauty {
+    if needed.contains(&Ch::Beauty) {
         let bp = dir.join("beauty.exr");
         let b = read_exr(&bp).map_err(|e| ComposeError::Input(e.to_string()))?;
         let bfile = bp.display().to_string();
-        if (b.width, b.height) != (x.width, x.height) {
+        if (b.width, b.height) != (w, h) {
             return Err(ComposeError::Input(format!(
-                "{bfile} is {}x{}, {file} is {}x{}",
-                b.width, b.height, x.width, x.height
+                "{bfile} is {}x{}, {file} is {w}x{h}",
+                b.width, b.height
             )));
         }
-        for (name, v) in &b.channels {
-            check_finite(&bfile, name, b.width, v, |_| false)?;
-        }
-        let p = plane(&b, Ch::Beauty).ok_or_else(|| {
+        check_all(&b, &bfile)?;
+        let mut bc: HashMap<String, Vec<f32>> = b.channels.into_iter().collect();
+        let p = take_plane(&mut bc, Ch::Beauty, w * h).ok_or_else(|| {
             ComposeError::Input(format!("{bfile} lacks one of the channels R, G, B"))
         })?;
         buf.insert(Ch::Beauty, p, bfile)?;
@@ -60,23 +50,45 @@ pub fn read_render_dir(dir: &Path, with_beauty: bool) -> Result<Buffers, Compose
     Ok(buf)
 }
 
-/// The group `ch` from an EXR read with the renderer's names, if every channel is there.
-pub fn plane(img: &ExrImage, ch: Ch) -> Option<Plane> {
+/// Every float channel of a render's file: no NaN, infinities only as +inf of D and dist on
+/// background pixels (alpha = 0). Channels are checked in parallel; the first bad one in the
+/// file's order is reported.
+fn check_all(img: &ExrImage, file: &str) -> Result<(), ComposeError> {
+    let alpha = img.channel("alpha.A");
+    let results: Vec<Result<(), ComposeError>> = img
+        .channels
+        .par_iter()
+        .map(|(name, v)| {
+            if name.ends_with(".I") {
+                return Ok(());
+            }
+            let depth_like = name == "D.Z" || name == "dist.Z";
+            check_finite(file, name, img.width, v, |i| {
+                depth_like && alpha.is_some_and(|a| a[i] == 0.0)
+            })
+        })
+        .collect();
+    results.into_iter().collect()
+}
+
+/// Take the group `ch` out of channels read with the renderer's names, if all are there.
+fn take_plane(channels: &mut HashMap<String, Vec<f32>>, ch: Ch, n: usize) -> Option<Plane> {
     let names = ch.exr_names();
-    let data: Vec<&[f32]> = names
-        .iter()
-        .map(|n| img.channel(n))
-        .collect::<Option<_>>()?;
+    if !names.iter().all(|c| channels.contains_key(*c)) {
+        return None;
+    }
+    let mut data: Vec<Vec<f32>> = names.iter().map(|c| channels.remove(*c).unwrap()).collect();
     Some(if ch.is_id() {
-        Plane::Id(data[0].iter().map(|&v| v as u32).collect())
+        Plane::Id(data[0].par_iter().map(|&v| v as u32).collect())
     } else if data.len() == 3 {
         Plane::Rgb(
-            (0..img.width * img.height)
+            (0..n)
+                .into_par_iter()
                 .map(|i| Vec3::new(data[0][i], data[1][i], data[2][i]))
                 .collect(),
         )
     } else {
-        Plane::Scalar(data[0].to_vec())
+        Plane::Scalar(data.pop().unwrap())
     })
 }
 

@@ -46,6 +46,8 @@ pub struct ReflectionStats {
     pub fallback: usize,
     /// Pixels that used the traced Lm (`--oracle`).
     pub oracle: usize,
+    /// Rough pixels not traced themselves, filled by the filter from their traced neighbours.
+    pub filled: usize,
 }
 
 /// Angular width (radians) of a GGX lobe of width alpha for the pre-filter: the reflected
@@ -55,6 +57,11 @@ pub struct ReflectionStats {
 pub fn lobe_width(alpha: f32) -> f32 {
     (std::f32::consts::SQRT_2 * alpha).min(1.0)
 }
+
+/// A pixel whose filter footprint spans this many pixels or more is traced only on even rows
+/// and columns (a quarter of them); the filter, which averages at least 2x2 pixels there
+/// anyway, fills the others.
+pub const SUBSAMPLE_PX: f32 = 4.0;
 
 /// Where the background seen through glass is assumed to lie, as a fraction `d / (dist + d)`
 /// (d: its distance behind the surface, dist: the surface's from the camera): 1/2, as far
@@ -201,25 +208,47 @@ pub fn compose(
         normal: n,
         max_depth,
     });
-    // (radiance, how it was found, rho = d / (dist + d) of the marched hit, 1 if none).
-    let found: Vec<(Vec3, u8, f32)> = (0..w * h)
+    let mirrors: Vec<Vec3> = geo.iter().map(|g| g.2).collect();
+    // Lobe widths and how fast the mirror direction turns: the filter footprint at rho = 1.
+    let lobe: Vec<(f32, f32)> = (0..w * h)
         .into_par_iter()
         .map(|i| {
             if !specular[i] {
+                return (0.0, 0.0);
+            }
+            let sigma = lobe_width(roughness_to_alpha(r[i]));
+            (
+                sigma,
+                sigma / mirror_gradient(i, w, h, &mirrors, &specular, fpx),
+            )
+        })
+        .collect();
+    // Pixels whose footprint spans SUBSAMPLE_PX pixels or more are traced on even rows and
+    // columns only; the filter fills the others from them.
+    let traced: Vec<bool> = (0..w * h)
+        .map(|i| {
+            specular[i] && (lobe[i].1 < SUBSAMPLE_PX || ((i % w) % 2 == 0 && (i / w) % 2 == 0))
+        })
+        .collect();
+    // (radiance, how it was found, rho = d / (dist + d) of the marched hit, 1 if none).
+    let mut found: Vec<(Vec3, u8, f32)> = (0..w * h)
+        .into_par_iter()
+        .map(|i| {
+            if !traced[i] {
                 return (Vec3::ZERO, 0, 1.0);
             }
-            let traced = marcher.as_ref().map(|m| {
+            let hit = marcher.as_ref().map(|m| {
                 let p = geo[i].0 * (depth.unwrap()[i] / -geo[i].0.z);
                 (m.trace(i, p, n[i], geo[i].2), p.length())
             });
-            let rho = match traced {
+            let rho = match hit {
                 Some((Trace::Hit { dist, .. }, to_camera)) => dist / (to_camera + dist),
                 _ => 1.0,
             };
             if let Some(lm) = lm {
                 return (lm[i], 4, rho);
             }
-            match traced {
+            match hit {
                 Some((Trace::Hit { x, y, fade, .. }, _)) => {
                     let k = (y as usize).min(h - 1) * w + (x as usize).min(w - 1);
                     (source[k] * fade + e[i] * (1.0 - fade), 1, rho)
@@ -230,20 +259,26 @@ pub fn compose(
         })
         .collect();
     let mut stats = ReflectionStats::default();
-    for (s, (_, k, _)) in specular.iter().zip(&found) {
-        if *s {
-            stats.pixels += 1;
-            match k {
-                1 => stats.hits += 1,
-                2 => stats.sky += 1,
-                3 => stats.fallback += 1,
-                _ => stats.oracle += 1,
+    for i in 0..w * h {
+        if !specular[i] {
+            continue;
+        }
+        stats.pixels += 1;
+        match found[i].1 {
+            0 => {
+                // Not traced: rho of the traced pixel of its 2x2 block.
+                stats.filled += 1;
+                let k = (i / w) / 2 * 2 * w + (i % w) / 2 * 2;
+                found[i].2 = if traced[k] { found[k].2 } else { 1.0 };
             }
+            1 => stats.hits += 1,
+            2 => stats.sky += 1,
+            3 => stats.fallback += 1,
+            _ => stats.oracle += 1,
         }
     }
     let radiance: Vec<Vec3> = found.iter().map(|f| f.0).collect();
-    let mirrors: Vec<Vec3> = geo.iter().map(|g| g.2).collect();
-    let weights: Vec<f32> = specular.iter().map(|&s| s as u8 as f32).collect();
+    let weights: Vec<f32> = traced.iter().map(|&s| s as u8 as f32).collect();
     let pyr = DirPyramid::new(w, h, &radiance, &mirrors, &weights);
     let out = (0..w * h)
         .into_par_iter()
@@ -252,10 +287,9 @@ pub fn compose(
                 return base[i];
             }
             let (x, y) = ((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
-            let sigma = lobe_width(roughness_to_alpha(r[i]));
-            let footprint = (found[i].2 * sigma
-                / mirror_gradient(i, w, h, &mirrors, &specular, fpx))
-            .min(w.max(h) as f32);
+            let (sigma, reach) = lobe[i];
+            let floor = if traced[i] { 1.0 } else { 2.0 };
+            let footprint = (found[i].2 * reach).clamp(floor, w.max(h) as f32);
             let lr = pyr
                 .query(x, y, mirrors[i], sigma, footprint)
                 .unwrap_or(radiance[i]);

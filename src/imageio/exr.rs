@@ -212,12 +212,15 @@ pub fn read_exr(path: &Path) -> std::result::Result<ExrImage, OutputError> {
     let channels = layer
         .channel_data
         .list
-        .iter()
+        .into_iter()
         .map(|c| {
-            (
-                c.name.to_string(),
-                c.sample_data.values_as_f32().collect::<Vec<f32>>(),
-            )
+            let name = c.name.to_string();
+            // Float32 samples are moved, not copied (a 1080p x.exr holds 470 MB of them).
+            let values = match c.sample_data {
+                FlatSamples::F32(v) => v,
+                other => other.values_as_f32().collect::<Vec<f32>>(),
+            };
+            (name, values)
         })
         .collect();
     Ok(ExrImage {
