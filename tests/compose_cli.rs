@@ -3,6 +3,8 @@
 //! answers; the oracle; buffers from a mapping folder; and the compositor's place in the
 //! architecture (it imports no renderer, scene, loader or acceleration code).
 
+#[path = "common/render_dir.rs"]
+mod render_dir;
 mod support;
 
 use epbr::app::render_job::{RenderJob, run_render};
@@ -192,11 +194,8 @@ fn screen_space_is_exact_under_a_uniform_sky() {
     }
 }
 
-/// Render a scene built in code the way `epbr render` does, into `dir` (via a glTF-free
-/// path: the library's render job needs a file, so this writes the outputs itself).
+/// Render a scene built in code into a render folder (64x48, max depth 4, with Lm).
 fn write_scene_render(sc: &epbr::scene::Scene, dir: &Path, spp: u32) {
-    use epbr::app::meta::view_meta;
-    use epbr::output::images;
     let s = epbr::render::RenderSettings {
         spp,
         max_depth: 4,
@@ -205,14 +204,7 @@ fn write_scene_render(sc: &epbr::scene::Scene, dir: &Path, spp: u32) {
         x_extra: vec![XExtra::Mirror],
         ..Default::default()
     };
-    let film = support::render_with_ids(sc, &s);
-    let (w, h) = (s.width, s.height);
-    let beauty = images::beauty_channels(&film);
-    epbr::imageio::exr::write_exr(&dir.join("beauty.exr"), w, h, &beauty).unwrap();
-    let x = images::x_channels(&film, true);
-    epbr::imageio::exr::write_exr(&dir.join("x.exr"), w, h, &x).unwrap();
-    let meta = view_meta(sc, 0, &s, &film, 0.0, 0.0, 0.0, true);
-    std::fs::write(dir.join("meta.json"), meta.to_string()).unwrap();
+    render_dir::write_render_dir(sc, dir, &s);
 }
 
 /// On a smooth mirror the split-sum is exact and the filter is the identity, so the oracle
