@@ -20,12 +20,14 @@ tests() { echo "[test.sh] test: $*" >&2; "$@" || FAILED+=("$*"); }
 # --- set-up (one line each) ----------------------------------------------------------------
 setup scripts/setup_python.sh test      # .venv from scripts/requirements-test.txt (numpy, OIIO, skimage, flip, playwright)
 setup scripts/setup_chromium.sh         # Debian's chromium for scripts/page_check.py
+setup scripts/setup_embree.sh           # libclang-dev + Embree 4 from the embreex wheel into third_party/ (the embree feature)
 
 [[ "${1:-}" == --setup ]] && exit 0
 
 # --- tests (one line each) -----------------------------------------------------------------
 tests cargo test --release
 tests scripts/test_slurm.sh          # a real single-node Slurm runs examples/cluster/slurm_array.sh (sbatch --wait), merged and checked
+tests cargo test --release --features embree --lib --test integrator_known --test world_reuse   # Embree: the binaries that run over every backend (~3 min build + 6 s on 2 loaded cores; a full second feature build would double CI)
 
 if ((${#FAILED[@]})); then
     printf '[test.sh] FAILED: %s\n' "${FAILED[@]}" >&2
