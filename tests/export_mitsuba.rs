@@ -267,3 +267,39 @@ fn export_from_the_command_line() {
     assert_eq!(s.triangle_count(), k.triangle_count());
     assert_eq!(s.lights.len(), k.lights.len());
 }
+
+/// What Mitsuba 3.9 refuses to load, found by rendering exports in Mitsuba
+/// (scripts/mitsuba_check.py): a `<rotate>` without an axis ("rotation axis cannot be zero")
+/// and a `twosided` around a transmissive BSDF ("Only materials without a transmission
+/// component can be nested").
+#[test]
+fn export_avoids_what_mitsuba_refuses() {
+    let a = rich_scene();
+    let dir = scratch("mts-export-valid");
+    let report = export(&a, &dir, &ExportOptions::default()).expect("export");
+    let xml = std::fs::read_to_string(&report.xml).unwrap();
+    let doc = roxmltree::Document::parse(&xml).expect("the export is well-formed XML");
+    let mut rotates = 0;
+    for n in doc.descendants().filter(|n| n.has_tag_name("rotate")) {
+        rotates += 1;
+        assert!(
+            ["x", "y", "z"].iter().any(|k| n.attribute(*k).is_some()),
+            "<rotate> without an axis: {:?}",
+            n.range()
+        );
+    }
+    assert!(rotates > 0, "the rich scene has a rotated texture and map");
+    let transmissive = ["principledthin", "thindielectric", "dielectric", "roughdielectric"];
+    for n in doc
+        .descendants()
+        .filter(|n| n.has_tag_name("bsdf") && n.attribute("type") == Some("twosided"))
+    {
+        for d in n.descendants().filter(|d| d.has_tag_name("bsdf")) {
+            let ty = d.attribute("type").unwrap_or("");
+            assert!(
+                !transmissive.contains(&ty),
+                "twosided wraps the transmissive `{ty}`"
+            );
+        }
+    }
+}

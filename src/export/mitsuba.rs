@@ -150,7 +150,7 @@ impl Writer<'_> {
         );
         if r.offset != glam::Vec2::ZERO || r.scale != glam::Vec2::ONE || r.rotation != 0.0 {
             s += &format!(
-                "<transform name=\"to_uv\"><scale x=\"{:?}\" y=\"{:?}\"/><rotate angle=\"{:?}\"/><translate x=\"{:?}\" y=\"{:?}\"/></transform>",
+                "<transform name=\"to_uv\"><scale x=\"{:?}\" y=\"{:?}\"/><rotate z=\"1\" angle=\"{:?}\"/><translate x=\"{:?}\" y=\"{:?}\"/></transform>",
                 r.scale.x,
                 r.scale.y,
                 -r.rotation.to_degrees(),
