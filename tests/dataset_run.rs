@@ -317,6 +317,52 @@ fn sigkill_leaves_nothing_that_looks_complete_and_the_rerun_finishes() {
 }
 
 #[test]
+fn render_sizes_draw_one_size_per_view() {
+    let dir = temp("sizes");
+    let sizes = [[16u32, 12u32], [20, 10], [12, 12]];
+    let job = dir.join("job.toml");
+    std::fs::write(
+        &job,
+        format!(
+            "name = \"sizes\"\nseed = 5\n[render]\nsizes = [[16, 12], [20, 10], [12, 12]]\nmax_depth = 2\n[budget]\nspp = 1\n[[scene]]\npath = \"{}\"\nviews = 9\n",
+            scenes().join("cornell-box").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    ok(run(&job, &out, &[]));
+    let mut seen = std::collections::BTreeSet::new();
+    for v in 0..9 {
+        let m = meta(&out.join(format!("views/{v:06}")));
+        let got = [
+            m["settings"]["width"].as_u64().unwrap() as u32,
+            m["settings"]["height"].as_u64().unwrap() as u32,
+        ];
+        assert!(sizes.contains(&got), "view {v}: {got:?}");
+        seen.insert(got);
+    }
+    // Nine draws from three sizes: all three appear unless the draw is broken (p = 0.08
+    // for a fair draw to miss one; the seed is fixed, so this is deterministic).
+    assert!(seen.len() >= 2, "every view drew the same size: {seen:?}");
+    // --width/--height still override the list.
+    let small = dir.join("small");
+    ok(run(
+        &job,
+        &small,
+        &["--view", "0", "--width", "8", "--height", "6"],
+    ));
+    let m = meta(&small.join("views/000000"));
+    assert_eq!(
+        (
+            m["settings"]["width"].as_u64(),
+            m["settings"]["height"].as_u64()
+        ),
+        (Some(8), Some(6))
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn bad_jobs_are_errors_that_write_no_view() {
     let dir = temp("bad");
     let cbox = scenes().join("cornell-box");
@@ -343,6 +389,17 @@ fn bad_jobs_are_errors_that_write_no_view() {
             vec![],
             "no camera fits",
         ),
+        (
+            base("[render]\nsizes = []"),
+            vec![],
+            "`render.sizes` is empty",
+        ),
+        (
+            base("[render]\nwidth = 8\nsizes = [[8, 8]]"),
+            vec![],
+            "exclude each other",
+        ),
+        (base("[render]\nsizes = [[8, 0]]"), vec![], "1..=16384"),
         (base(""), vec!["--shard", "4/3"], "--shard `4/3`"),
         (base(""), vec!["--view", "7"], "--view 7"),
     ];

@@ -62,6 +62,9 @@ pub struct RenderSection {
     /// Image size of every view (the scene's camera size when absent).
     pub width: Option<u32>,
     pub height: Option<u32>,
+    /// Image sizes `[[W, H], ...]` to draw one from per view (uniformly, from the view's own
+    /// random stream); excludes `width`/`height`. `--width`/`--height` still override.
+    pub sizes: Option<Vec<[u32; 2]>>,
     #[serde(default = "default_depth")]
     pub max_depth: u32,
     /// Store the channels that allow it as half floats.
@@ -78,6 +81,7 @@ impl Default for RenderSection {
         RenderSection {
             width: None,
             height: None,
+            sizes: None,
             max_depth: default_depth(),
             half: false,
         }
@@ -462,6 +466,26 @@ fn check(l: &LoadedJob) -> Result<(), String> {
     ] {
         if v == Some(0) {
             return Err(format!("`{k}` must be at least 1"));
+        }
+    }
+    if let Some(sizes) = &j.render.sizes {
+        if j.render.width.is_some() || j.render.height.is_some() {
+            return Err(
+                "`render.sizes` and `render.width`/`render.height` exclude each other: give one"
+                    .into(),
+            );
+        }
+        if sizes.is_empty() {
+            return Err("`render.sizes` is empty: give at least one [W, H]".into());
+        }
+        if let Some(s) = sizes
+            .iter()
+            .find(|s| s[0] == 0 || s[1] == 0 || s[0] > 16384 || s[1] > 16384)
+        {
+            return Err(format!(
+                "`render.sizes` entry [{}, {}]: each side must be in 1..=16384",
+                s[0], s[1]
+            ));
         }
     }
     if j.render.max_depth == 0 || j.render.max_depth > 1024 {

@@ -12,6 +12,7 @@ pub enum Stream {
     Materials = 3,
     Split = 4,
     RenderSeed = 5,
+    Size = 6,
 }
 
 /// The numbers of one (view, stream).

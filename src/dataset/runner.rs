@@ -241,6 +241,14 @@ pub fn manifest_line_of(meta: &Value, v: u32) -> Value {
     })
 }
 
+/// The size `render.sizes` draws for view `v` (None without a list).
+pub fn view_size(r: &super::job::RenderSection, seed: u32, v: u32) -> Option<(u32, u32)> {
+    let sizes = r.sizes.as_ref().filter(|s| !s.is_empty())?;
+    let u = ViewRng::new(seed, v, Stream::Size).next();
+    let [w, h] = sizes[((u * sizes.len() as f32) as usize).min(sizes.len() - 1)];
+    Some((w, h))
+}
+
 #[allow(clippy::too_many_arguments)]
 fn render_scene(
     job: &LoadedJob,
@@ -263,13 +271,14 @@ fn render_scene(
     let mut geometry = World::new(&scene, args.backend).into_geometry();
     let load_seconds = t_load.elapsed().as_secs_f64();
     let cams = job.cameras(i);
-    let size = |c: &crate::scene::Camera| {
+    let size = |c: &crate::scene::Camera, v: u32| {
+        let (w, h) = view_size(&j.render, j.seed, v).unwrap_or((
+            j.render.width.unwrap_or(c.width),
+            j.render.height.unwrap_or(c.height),
+        ));
         (
-            args.overrides.width.or(j.render.width).unwrap_or(c.width),
-            args.overrides
-                .height
-                .or(j.render.height)
-                .unwrap_or(c.height),
+            args.overrides.width.unwrap_or(w),
+            args.overrides.height.unwrap_or(h),
         )
     };
     // Every camera first: an impossible constraint fails before a view is written.
@@ -278,7 +287,7 @@ fn render_scene(
     for &v in todo {
         let (_, k) = job.locate(v);
         let own = &scene.cameras[k as usize % scene.cameras.len()];
-        let c = cameras::choose(&world, cams, j.seed, v, k, size(own)).map_err(|e| {
+        let c = cameras::choose(&world, cams, j.seed, v, k, size(own, v)).map_err(|e| {
             JobError::Invalid(format!(
                 "{}: scene {} ({}), view {v}: {e}",
                 job.path.display(),
