@@ -5,13 +5,15 @@
 //! for speed) into `target/bench-compose/kitchen-1080p/` and reused. Each mode is then composed
 //! `reps` times in this process through the same library call as the command line
 //! (`app::run_compose`: read x.exr (and beauty.exr), compose, write EXR + PNG + JSON). Reported
-//! per mode: the medians of the wall-clock seconds of the composition alone and of the whole
-//! command, the CPU seconds of the whole command (user + system, from /proc/self/stat: they
-//! do not depend on the machine's load the way wall-clock does), and the load average before
-//! the runs. Results also go to `benches/results/compose_latest.json`.
+//! per mode: the medians of the wall-clock and CPU seconds (user + system, from
+//! /proc/self/stat: they depend far less on the machine's load than wall-clock does) of the
+//! composition alone (`compose::compose` on buffers already in memory, timed apart from the
+//! command) and of the whole command, the command's own read and write seconds, and the load
+//! average before and after. Results also go to `benches/results/compose_latest.json`.
 
 use epbr::app::{ComposeJob, RenderJob, run_compose, run_render};
-use epbr::compose::{Mode, Settings, SsrSource};
+use epbr::compose::read::read_render_dir;
+use epbr::compose::{Mode, Settings, SsrSource, compose, needed};
 use epbr::render::XExtra;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -78,9 +80,9 @@ fn main() {
         "kitchen 1920x1080, x.exr {x_mb:.0} MB, {threads} threads, {reps} runs per mode, load average before: {load}"
     );
     println!(
-        "| mode | compose [s] | whole command [s] | whole command, CPU [s] | read [s] | write [s] |"
+        "| mode | compose [s] | compose, CPU [s] | whole command [s] | whole command, CPU [s] | read [s] | write [s] |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     let modes = [
         ("exact", Mode::Exact, false, SsrSource::Composed),
         ("layers", Mode::Layers, false, SsrSource::Composed),
@@ -116,6 +118,21 @@ fn main() {
             out: Some(dir.join("bench-out.exr")),
             threads: Some(threads),
         };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
+        // The composition alone, on buffers read once.
+        let buf = read_render_dir(&dir, &needed(&job.settings)).expect("read the buffers");
+        let (mut alone, mut alone_cpu) = (vec![], vec![]);
+        for _ in 0..reps {
+            let b = buf.clone();
+            let (t, c) = (Instant::now(), cpu_seconds());
+            pool.install(|| compose(b, &job.settings)).expect("compose");
+            alone.push(t.elapsed().as_secs_f64());
+            alone_cpu.push(cpu_seconds() - c);
+        }
+        drop(buf);
         let (mut comp, mut whole, mut cpu, mut read, mut write) =
             (vec![], vec![], vec![], vec![], vec![]);
         for _ in 0..reps {
@@ -128,12 +145,14 @@ fn main() {
             write.push(o.seconds_write);
         }
         let row = serde_json::json!({
-            "mode": label, "compose_s": median(comp), "whole_s": median(whole),
+            "mode": label, "compose_s": median(alone), "compose_cpu_s": median(alone_cpu),
+            "compose_in_command_s": median(comp), "whole_s": median(whole),
             "whole_cpu_s": median(cpu), "read_s": median(read), "write_s": median(write),
         });
         println!(
-            "| {label} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} |",
+            "| {label} | {:.3} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} |",
             row["compose_s"].as_f64().unwrap(),
+            row["compose_cpu_s"].as_f64().unwrap(),
             row["whole_s"].as_f64().unwrap(),
             row["whole_cpu_s"].as_f64().unwrap(),
             row["read_s"].as_f64().unwrap(),
