@@ -35,18 +35,29 @@ mkdir -p "$work" benches/results
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 start=$(date -u +%Y-%m-%dT%H:%M:%SZ)
 
-# The resolution of a scene's first camera (scene.toml's width/height), divided by `scale`.
+# The resolution of a scene's first camera divided by `scale`: scene.toml's width/height, or
+# for a folder holding one glTF, 640 pixels wide at its first camera's aspect ratio.
 size_of() {
-  local toml=$1
-  local w h
-  w=$(grep -E '^\s*width\s*=' "$toml" | head -1 | sed 's/[^0-9]//g')
-  h=$(grep -E '^\s*height\s*=' "$toml" | head -1 | sed 's/[^0-9]//g')
-  echo "$((w / scale)) $((h / scale))"
+  python3 - "$1" "$scale" <<'PY'
+import glob, json, re, sys
+d, k = sys.argv[1], int(sys.argv[2])
+try:
+    t = open(f"{d}/scene.toml").read()
+    w = int(re.search(r"^\s*width\s*=\s*(\d+)", t, re.M).group(1))
+    h = int(re.search(r"^\s*height\s*=\s*(\d+)", t, re.M).group(1))
+except OSError:
+    g = json.load(open(glob.glob(f"{d}/*.gltf")[0]))
+    a = g["cameras"][0]["perspective"].get("aspectRatio", 16 / 9)
+    w, h = 640, round(640 / a)
+print(w // k, h // k)
+PY
 }
 
 for s in $scenes; do
-  [ -f "scenes/$s/scene.toml" ] || { echo "($s: not bundled, skipped)" >&2; continue; }
-  read -r w h < <(size_of "scenes/$s/scene.toml")
+  if [ ! -f "scenes/$s/scene.toml" ] && ! ls scenes/"$s"/*.gltf > /dev/null 2>&1; then
+    echo "($s: not bundled, skipped)" >&2; continue
+  fi
+  read -r w h < <(size_of "scenes/$s")
   dir="$work/$s"
   tag="$w x $h, $spp spp, mirror"
   if [ "$(cat "$dir/settings.txt" 2>/dev/null)" != "$tag" ] || [ ! -f "$dir/meta.json" ]; then
