@@ -12,6 +12,7 @@ use epbr::math::Frame;
 use epbr::math::sampler::Sampler;
 use epbr::math::warp::square_to_cosine_hemisphere;
 use epbr::render::camera::RayGen;
+use epbr::render::lights::LightCtx;
 use epbr::render::surface::offset_origin;
 use epbr::render::world::World;
 use std::path::Path;
@@ -74,7 +75,13 @@ fn main() {
                 h.prim,
             ));
             let (u_sel, u) = (s.next_1d(), s.next_2d());
-            if let Some(ls) = world.lights.sample(h.p, u_sel, u) {
+            let ctx = LightCtx {
+                p: h.p,
+                n,
+                transmits: false,
+            };
+            let group = world.lights.groups().first().copied();
+            if let Some(ls) = group.and_then(|g| world.lights.sample(&ctx, g, u_sel, u)) {
                 let o = offset_origin(h.p, h.ng, ls.wi);
                 let dist = ls.point.map_or(ls.dist, |lp| (lp.p - o).length() * 0.999);
                 let to = ls.point.map_or(u32::MAX, |lp| lp.prim);

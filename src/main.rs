@@ -261,9 +261,10 @@ struct RenderArgs {
     /// Random numbers: `sobol` (Owen-scrambled Sobol pairs, lower error) or `independent`.
     #[arg(long, value_enum, default_value_t = SamplerKind::Sobol)]
     sampler: SamplerKind,
-    /// Light selection for next-event estimation: `tree` (a light hierarchy over lamps and
-    /// emissive surfaces, half the samples for sun and sky when both can reach a point) or
-    /// `power` (every light in proportion to its power: the former rule, for comparisons).
+    /// Light selection for next-event estimation: `tree` (at every vertex one light sample
+    /// from a light hierarchy over lamps and emissive surfaces and one from sun and sky) or
+    /// `power` (one sample, every light in proportion to its power: the former rule, for
+    /// comparisons).
     #[arg(long, value_enum, default_value_t = LightSampler::Tree)]
     light_sampler: LightSampler,
     /// Acceleration structure: `wide` (8-wide BVH, SIMD traversal), `bvh` (obvhs CWBVH),

@@ -1,10 +1,13 @@
-//! Light selection (src/render/lights/): at random receiving points, for both selection
-//! rules, the probabilities of all lights sum to one, equal the frequencies with which
-//! `select` chooses them (chi-square with pooling, Šidák-corrected over the points), equal
-//! the probability `select` reports to the last bit, and are never zero for a light that
-//! can light the point; and the density MIS uses for a light found by a BSDF-sampled ray
-//! (traced to the light, or escaping toward the sun or sky) equals the density of the
-//! light sample that produced that direction.
+//! Light selection (src/render/lights/): the light groups next-event estimation samples one
+//! light each from partition the lights (finite and distant lights apart under the default
+//! rule, one group under the power rule); at random receiving points, for both selection
+//! rules and each group, the probabilities of the group's lights sum to one where the group
+//! can reach the point (and its sampler then always returns a light of the group), equal the
+//! frequencies with which `select` chooses them (chi-square with pooling, Šidák-corrected
+//! over the points and groups), equal the probability `select` reports to the last bit, and
+//! are never zero for a light that can light the point; and the density MIS uses for a
+//! light found by a BSDF-sampled ray (traced to the light, or escaping toward the sun or
+//! sky) equals the density of its group's light sample that produced that direction.
 
 #[path = "common/chi2.rs"]
 mod chi2;
@@ -12,7 +15,7 @@ mod support;
 
 use epbr::accel::{Backend, Ray};
 use epbr::math::sampler::Sampler;
-use epbr::render::lights::{LightCtx, LightSampler};
+use epbr::render::lights::{LightCtx, LightGroup, LightSampler};
 use epbr::render::surface::SurfaceHit;
 use epbr::render::world::World;
 use epbr::scene::{Light, Mesh, Scene};
@@ -130,6 +133,40 @@ fn receivers(n: u32) -> Vec<LightCtx> {
 }
 
 #[test]
+fn groups_partition_the_lights() {
+    let sc = many_lights();
+    let n_finite = 6 * 2 + 40 + 4;
+    for (strategy, groups) in [
+        (
+            LightSampler::Tree,
+            vec![LightGroup::Finite, LightGroup::Distant],
+        ),
+        (LightSampler::Power, vec![LightGroup::All]),
+    ] {
+        let world = World::with_light_sampler(&sc, Backend::Bvh, strategy);
+        let lights = &world.lights;
+        assert_eq!(lights.groups(), &groups[..], "{strategy:?}");
+        for l in 0..lights.len() as u32 {
+            let g = lights.group_of(l);
+            let want = match strategy {
+                LightSampler::Power => LightGroup::All,
+                _ if (l as usize) < n_finite => LightGroup::Finite,
+                _ => LightGroup::Distant,
+            };
+            assert_eq!(g, want, "{strategy:?}: light {l}");
+        }
+    }
+    // A scene with lights of one kind has one group (and draws what the former rule drew).
+    let mut finite_only = many_lights();
+    finite_only
+        .lights
+        .retain(|l| matches!(l, Light::Point { .. } | Light::Spot { .. }));
+    finite_only.environment = None;
+    let world = World::new(&finite_only, Backend::Bvh);
+    assert_eq!(world.lights.groups(), &[LightGroup::Finite]);
+}
+
+#[test]
 fn selection_probabilities_sum_to_one_and_match_frequencies() {
     let sc = many_lights();
     let points = receivers(40);
@@ -138,38 +175,58 @@ fn selection_probabilities_sum_to_one_and_match_frequencies() {
         let world = World::with_light_sampler(&sc, Backend::Bvh, strategy);
         let lights = &world.lights;
         assert_eq!(lights.len(), 6 * 2 + 40 + 4 + 3, "light count");
-        let alpha = chi2::sidak(0.01, points.len());
+        let groups = lights.groups().to_vec();
+        let alpha = chi2::sidak(0.01, points.len() * groups.len());
+        let mut sampled = 0;
         for (pi, ctx) in points.iter().enumerate() {
-            let pmf: Vec<f32> = (0..lights.len() as u32)
-                .map(|l| lights.pmf(ctx, l))
-                .collect();
-            let sum: f64 = pmf.iter().map(|&p| p as f64).sum();
-            assert!(
-                (sum - 1.0).abs() < 1e-5,
-                "{strategy:?} point {pi}: sum {sum}"
-            );
-            let mut counts = vec![0u32; lights.len()];
-            for k in 0..draws {
-                let u = uniform(11 + pi as u32, k, 0);
-                let (l, p) = lights.select(ctx, u).expect("a light");
-                assert_eq!(p, pmf[l as usize], "{strategy:?} point {pi}: light {l}");
-                counts[l as usize] += 1;
+            for (gi, &group) in groups.iter().enumerate() {
+                let what = format!("{strategy:?} point {pi} {group:?}");
+                let pmf: Vec<f32> = (0..lights.len() as u32)
+                    .map(|l| {
+                        let p = lights.pmf(ctx, l);
+                        if lights.group_of(l) == group { p } else { 0.0 }
+                    })
+                    .collect();
+                let sum: f64 = pmf.iter().map(|&p| p as f64).sum();
+                if sum == 0.0 {
+                    // The group cannot reach the point: it takes no sample there.
+                    for k in 0..100 {
+                        let u = uniform(11 + pi as u32, k, 1 + gi as u32);
+                        assert!(lights.select(ctx, group, u).is_none(), "{what}");
+                    }
+                    continue;
+                }
+                assert!((sum - 1.0).abs() < 1e-5, "{what}: sum {sum}");
+                sampled += 1;
+                let mut counts = vec![0u32; lights.len()];
+                for k in 0..draws {
+                    let u = uniform(11 + pi as u32, k, 1 + gi as u32);
+                    let (l, p) = lights.select(ctx, group, u).expect("a light");
+                    assert_eq!(lights.group_of(l), group, "{what}: light {l}");
+                    assert_eq!(p, pmf[l as usize], "{what}: light {l}");
+                    counts[l as usize] += 1;
+                }
+                let cells: Vec<(f64, f64)> = counts
+                    .iter()
+                    .zip(&pmf)
+                    .map(|(&c, &p)| (c as f64, p as f64 * draws as f64))
+                    .collect();
+                let r = chi2::chi2_cells(&cells, 5.0);
+                assert!(
+                    r.p_value >= alpha && r.impossible.is_none(),
+                    "{what} {ctx:?}: chi2 {} dof {} p {} < {alpha} {:?}\n{cells:?}",
+                    r.statistic,
+                    r.dof,
+                    r.p_value,
+                    r.impossible
+                );
             }
-            let cells: Vec<(f64, f64)> = counts
-                .iter()
-                .zip(&pmf)
-                .map(|(&c, &p)| (c as f64, p as f64 * draws as f64))
-                .collect();
-            let r = chi2::chi2_cells(&cells, 5.0);
-            assert!(
-                r.p_value >= alpha && r.impossible.is_none(),
-                "{strategy:?} point {pi} {ctx:?}: chi2 {} dof {} p {} < {alpha} {:?}\n{cells:?}",
-                r.statistic,
-                r.dof,
-                r.p_value,
-                r.impossible
-            );
         }
+        // Most points are reached by every group (the sky reaches all of them).
+        assert!(
+            sampled >= points.len() * groups.len() * 3 / 4,
+            "{strategy:?}: only {sampled} (point, group) pairs sampled"
+        );
     }
 }
 
@@ -227,9 +284,12 @@ fn mis_densities_equal_the_sampling_densities() {
             for k in 0..400u32 {
                 let u_sel = uniform(21 + pi as u32, k, 0);
                 let u = Vec2::new(uniform(21 + pi as u32, k, 1), uniform(21 + pi as u32, k, 2));
-                let Some(ls) = lights.sample(ctx, u_sel, u) else {
+                let groups = lights.groups();
+                let group = groups[k as usize % groups.len()];
+                let Some(ls) = lights.sample(ctx, group, u_sel, u) else {
                     continue;
                 };
+                assert_eq!(lights.group_of(ls.light), group);
                 assert!(ls.pdf > 0.0 && ls.pdf.is_finite());
                 if ls.delta {
                     assert_eq!(ls.pdf, lights.pmf(ctx, ls.light));

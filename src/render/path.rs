@@ -17,7 +17,7 @@ use crate::accel::Ray;
 use crate::bsdf::{BsdfSample, Kernels, Lobe};
 use crate::math::sampler::Sampler;
 use crate::render::buffers::{SampleRecord, XSample};
-use crate::render::lights::{LightCtx, power_heuristic};
+use crate::render::lights::{LightCtx, LightGroup, power_heuristic};
 use crate::render::shadow::{MAX_PANE_CROSSINGS, transmittance};
 use crate::render::surface::{Shading, offset_origin};
 use crate::render::world::World;
@@ -102,13 +102,47 @@ pub fn crosses_pane(bs: &BsdfSample) -> bool {
     bs.delta && bs.lobe == Lobe::Transmission
 }
 
-/// Next-event estimation at `sh`: the kernels at the light direction and the factor that
-/// multiplies them (radiance x transmittance x MIS weight x cos / pdf). Always consumes its
-/// three dimensions, so the stream stays aligned whether or not there are lights.
-fn direct(world: &World, sh: &Shading, wo: Vec3, sampler: &mut Sampler) -> Option<(Kernels, Vec3)> {
-    let u_sel = sampler.next_1d();
-    let u = sampler.next_2d();
-    let ls = world.lights.sample(&sh.light_ctx(), u_sel, u)?;
+/// The random numbers of next-event estimation at one vertex: (`u_sel`, `u`) for the first
+/// light group's sample, drawn before the BSDF sample's, and for any further group, drawn
+/// after it (so that a scene with one group draws what it always did).
+type LightUniforms = (f32, glam::Vec2);
+
+/// Next-event estimation at `sh`, one light sample per light group of the scene
+/// (`lights::LightGroup`): `first` holds the first group's numbers; the other groups draw
+/// theirs from `sampler` (three dimensions each, used or not, so the stream stays aligned).
+/// `add` receives, per sample that arrives, the kernels at the light direction and the
+/// factor that multiplies them (radiance x transmittance x MIS weight x cos / pdf).
+fn direct(
+    world: &World,
+    sh: &Shading,
+    wo: Vec3,
+    first: LightUniforms,
+    sampler: &mut Sampler,
+    mut add: impl FnMut(&Kernels, Vec3),
+) {
+    for (gi, &group) in world.lights.groups().iter().enumerate() {
+        let (u_sel, u) = if gi == 0 {
+            first
+        } else {
+            (sampler.next_1d(), sampler.next_2d())
+        };
+        if let Some((k, c)) = light_sample(world, sh, wo, group, u_sel, u) {
+            add(&k, c);
+        }
+    }
+}
+
+/// One light sample of `group` at `sh` with its shadow ray: the kernels at the light
+/// direction and the factor that multiplies them.
+fn light_sample(
+    world: &World,
+    sh: &Shading,
+    wo: Vec3,
+    group: LightGroup,
+    u_sel: f32,
+    u: glam::Vec2,
+) -> Option<(Kernels, Vec3)> {
+    let ls = world.lights.sample(&sh.light_ctx(), group, u_sel, u)?;
     let k = sh.eval_kernels(wo, ls.wi);
     if k == Kernels::default() {
         return None;
@@ -180,16 +214,17 @@ pub fn radiance(
         if sh.absorbing || (at_limit && !sh.can_cross(wo)) {
             break;
         }
-        // Light sampling.
-        if !at_limit {
-            if let Some((k, c)) = direct(world, &sh, wo, sampler) {
-                l += beta * sh.bsdf.combine(&k) * c;
-            }
-        }
-        // BSDF sampling.
+        // Light sampling: the first group's numbers, the BSDF sample's, the other groups'.
+        let first = (!at_limit).then(|| (sampler.next_1d(), sampler.next_2d()));
         let u_lobe = sampler.next_1d();
         let u = sampler.next_2d();
         let u_rr = sampler.next_1d();
+        if let Some(first) = first {
+            direct(world, &sh, wo, first, sampler, |k, c| {
+                l += beta * sh.bsdf.combine(k) * c;
+            });
+        }
+        // BSDF sampling.
         let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
             break;
         };
@@ -289,14 +324,13 @@ pub fn camera_sample(
             s2 += k.s2 * c;
             q += k.q * c;
         };
-        if !at_limit {
-            if let Some((k, c)) = direct(world, &sh, wo, sampler) {
-                add(&k, c);
-            }
-        }
+        let first = (!at_limit).then(|| (sampler.next_1d(), sampler.next_2d()));
         let u_lobe = sampler.next_1d();
         let u = sampler.next_2d();
         sampler.next_1d();
+        if let Some(first) = first {
+            direct(world, &sh, wo, first, sampler, &mut add);
+        }
         let sampled = sh
             .sample(wo, u_lobe, u)
             .filter(|(_, bs)| !at_limit || crosses_pane(bs));

@@ -2,36 +2,43 @@
 //! when a BSDF-sampled ray finds a light by itself.
 //!
 //! Lights: emissive triangles, point and spot lights (the *finite* lights), and directional
-//! lights, sun disks and the environment (the *distant* lights). Which light a shading point
-//! samples is decided by one rule, [`LightSampler::Tree`] (the default):
+//! lights, sun disks and the environment (the *distant* lights). How next-event estimation
+//! samples them is decided by one rule, [`LightSampler::Tree`] (the default):
 //!
+//! - **One light sample per group.** The finite lights and the distant lights are two
+//!   groups ([`LightGroup`]); at every vertex next-event estimation takes one light sample
+//!   from each group the scene has (two shadow rays where both can reach the point, one
+//!   where only one can). Neither group's power takes samples from the other, so a sun
+//!   indoors never starves the lamps, and the lamps never starve a point the sun lights
+//!   through a window; each group's estimate is what it would be if the group were alone.
+//!   (A single sample shared by the groups must guess the split, and no guess is safe: a
+//!   share by power or unoccluded irradiance sends most shadow rays to a sun most points
+//!   of a room cannot see, and a fixed half, this rule's former version, costs a sunlit
+//!   point about three times the sun's variance where the sun is one of two distant lights:
+//!   a visibility-like estimate taken with probability p has relative variance 1/p - 1,
+//!   1.1 for the living room's sun at the power rule's p = 0.48, 3.2 at half of that. The
+//!   price of splitting is one more shadow ray per vertex.)
 //! - The finite lights sit in a light hierarchy (`tree.rs`, Conty Estevez & Kulla 2018):
 //!   each is chosen with a probability that follows its importance at the point, from
 //!   distance, the emitters' orientation and the receiver's normal (`bounds.rs`).
-//! - The distant lights as a group and the hierarchy as a whole each get **half** of the
-//!   selection probability, whatever their power, when both can reach the point; all of it
-//!   when only one can. Within the group, distant lights are chosen in proportion to their
-//!   power. Why a fixed half: a distant light's contribution indoors is decided by the
-//!   windows it shines through, which no bound knows; comparing its power (or unoccluded
-//!   irradiance) with the lamps' sends most shadow rays to a sun most points cannot see.
-//!   A fixed half costs at most a factor of two in variance for the points the group lights
-//!   and for those the lamps light, and starves neither. (pbrt-v4 gives each infinite light a
-//!   share equal to the hierarchy's; with one sun that is the same rule.) Among themselves
-//!   distant lights share the same apertures, so their powers compare fairly.
+//! - Among the distant lights that can reach the point, one is chosen in proportion to its
+//!   power: they share the same apertures (windows), so their powers compare fairly.
 //! - "Can reach" uses the receiver's side: an opaque receiver takes nothing from below its
 //!   geometric horizon (a distant light wholly below it, or a finite cluster wholly behind
 //!   it, gets probability zero); a receiver with rough transmission takes light from both
-//!   sides.
+//!   sides. A group none of whose lights can reach the point takes no sample there.
 //!
 //! [`LightSampler::Power`] is the former rule, kept as a runtime setting for before/after
-//! comparisons: every light in proportion to its power, wherever the point is.
+//! comparisons: a single group, every light in proportion to its power, wherever the point.
 //!
 //! The selection probability is a pure function of the receiver ([`LightCtx`]: point,
 //! normal, side rule) and the light, so [`LightSet::pmf`], the densities for MIS
 //! ([`LightSet::pdf_triangle`], [`LightSet::escaped_radiance_mis`]) and sampling agree to the
-//! last bit. Sampling is allocation-free. Densities are per unit solid angle at the receiving
-//! point and include the selection probability; delta lights report the selection
-//! probability and `delta = true`.
+//! last bit. For MIS each group is one light-sampling technique with one sample: a light
+//! found by a BSDF-sampled ray is weighted against the density of its own group's sample.
+//! Sampling is allocation-free. Densities are per unit solid angle at the receiving point
+//! and include the selection probability; delta lights report the selection probability and
+//! `delta = true`.
 
 mod bounds;
 mod emitter;
@@ -64,11 +71,25 @@ use tree::LightTree;
 )]
 #[serde(rename_all = "lowercase")]
 pub enum LightSampler {
-    /// Light hierarchy for finite lights, half the probability for distant ones (default).
+    /// One light sample from the hierarchy of finite lights and one from the distant lights
+    /// (by power among those that reach the point) at every vertex (default).
     #[default]
     Tree,
-    /// Every light in proportion to its power, wherever the shading point (the former rule).
+    /// One light sample per vertex, every light in proportion to its power, wherever the
+    /// shading point (the former rule).
     Power,
+}
+
+/// A set of lights next-event estimation takes one sample from (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightGroup {
+    /// Every light, by power ([`LightSampler::Power`]).
+    All,
+    /// Emissive triangles, point and spot lights, by the hierarchy.
+    Finite,
+    /// Directional lights, sun disks and the environment, by power among those that reach
+    /// the point.
+    Distant,
 }
 
 /// What light selection knows of the receiving point.
@@ -119,6 +140,8 @@ pub struct LightSet {
     /// Selection by power (the [`LightSampler::Power`] rule).
     power: Option<Distribution1D>,
     strategy: LightSampler,
+    /// The groups next-event estimation samples, one light each (a scene constant).
+    groups: Vec<LightGroup>,
     /// Light index of each primitive (u32::MAX when it does not emit).
     prim_light: Vec<u32>,
     env: Option<EnvSampler>,
@@ -264,7 +287,19 @@ impl LightSet {
             emitters.push(Emitter::Environment);
             (emitters.len() - 1) as u32
         });
+        let groups = match strategy {
+            LightSampler::Power if !emitters.is_empty() => vec![LightGroup::All],
+            LightSampler::Power => vec![],
+            LightSampler::Tree => [
+                (n_finite > 0).then_some(LightGroup::Finite),
+                (emitters.len() > n_finite).then_some(LightGroup::Distant),
+            ]
+            .into_iter()
+            .flatten()
+            .collect(),
+        };
         LightSet {
+            groups,
             n_finite,
             tree: LightTree::build(&bounds),
             distant_weight: power[n_finite..].to_vec(),
@@ -303,61 +338,81 @@ impl LightSet {
             .filter(|&l| l != u32::MAX)
     }
 
-    /// The probability of the distant group at `ctx` (that of the hierarchy is one minus
-    /// it) and the sum of the weights of the distant lights that reach the point; None when
-    /// no light can reach it.
+    /// The groups next-event estimation takes one light sample from at every vertex, in
+    /// the order it draws their random numbers (the same for every point of the scene).
+    pub fn groups(&self) -> &[LightGroup] {
+        &self.groups
+    }
+
+    /// The group whose sample may choose light `light`.
+    pub fn group_of(&self, light: u32) -> LightGroup {
+        match self.strategy {
+            LightSampler::Power => LightGroup::All,
+            LightSampler::Tree if (light as usize) < self.n_finite => LightGroup::Finite,
+            LightSampler::Tree => LightGroup::Distant,
+        }
+    }
+
+    /// The sum of the weights of the distant lights that can reach the receiver `ctx`.
     #[inline]
-    fn distant_share(&self, ctx: &LightCtx) -> Option<(f32, f32)> {
+    fn distant_sum(&self, ctx: &LightCtx) -> f32 {
         let mut sum = 0.0;
         for (j, e) in self.emitters[self.n_finite..].iter().enumerate() {
             if e.distant_reaches(ctx.n, ctx.transmits) {
                 sum += self.distant_weight[j];
             }
         }
-        let tree = !self.tree.is_empty() && self.tree.root_importance(ctx) > 0.0;
-        match (tree, sum > 0.0) {
-            (true, true) => Some((0.5, sum)),
-            (false, true) => Some((1.0, sum)),
-            (true, false) => Some((0.0, sum)),
-            (false, false) => None,
-        }
+        sum
     }
 
-    /// Choose a light for the receiver `ctx` with the uniform number `u`: (light number,
-    /// probability). None when no light can reach the point.
+    /// Can the hierarchy light the receiver `ctx` at all?
     #[inline]
-    pub fn select(&self, ctx: &LightCtx, u: f32) -> Option<(u32, f32)> {
-        if self.strategy == LightSampler::Power {
-            let (i, p, _) = self.power.as_ref()?.sample(u);
-            return Some((i as u32, p));
-        }
-        let (p_dist, sum) = self.distant_share(ctx)?;
-        if u < p_dist {
-            let target = (u / p_dist) * sum;
-            let mut acc = 0.0;
-            let mut chosen = None;
-            for (j, e) in self.emitters[self.n_finite..].iter().enumerate() {
-                if e.distant_reaches(ctx.n, ctx.transmits) && self.distant_weight[j] > 0.0 {
-                    chosen = Some(j);
-                    acc += self.distant_weight[j];
-                    if target < acc {
-                        break;
+    fn tree_reaches(&self, ctx: &LightCtx) -> bool {
+        !self.tree.is_empty() && self.tree.root_importance(ctx) > 0.0
+    }
+
+    /// Choose a light of `group` for the receiver `ctx` with the uniform number `u`: (light
+    /// number, probability). None when no light of the group can reach the point.
+    #[inline]
+    pub fn select(&self, ctx: &LightCtx, group: LightGroup, u: f32) -> Option<(u32, f32)> {
+        match (self.strategy, group) {
+            (LightSampler::Power, LightGroup::All) => {
+                let (i, p, _) = self.power.as_ref()?.sample(u);
+                Some((i as u32, p))
+            }
+            (LightSampler::Tree, LightGroup::Finite) => {
+                if !self.tree_reaches(ctx) {
+                    return None;
+                }
+                self.tree.sample(ctx, u.clamp(0.0, ONE_MINUS_EPS))
+            }
+            (LightSampler::Tree, LightGroup::Distant) => {
+                let sum = self.distant_sum(ctx);
+                if !(sum > 0.0) {
+                    return None;
+                }
+                let target = u * sum;
+                let mut acc = 0.0;
+                let mut chosen = None;
+                for (j, e) in self.emitters[self.n_finite..].iter().enumerate() {
+                    if e.distant_reaches(ctx.n, ctx.transmits) && self.distant_weight[j] > 0.0 {
+                        chosen = Some(j);
+                        acc += self.distant_weight[j];
+                        if target < acc {
+                            break;
+                        }
                     }
                 }
+                let j = chosen?;
+                Some(((self.n_finite + j) as u32, self.distant_weight[j] / sum))
             }
-            let j = chosen?;
-            Some((
-                (self.n_finite + j) as u32,
-                p_dist * (self.distant_weight[j] / sum),
-            ))
-        } else {
-            let u = ((u - p_dist) / (1.0 - p_dist)).clamp(0.0, 1.0 - f32::EPSILON / 2.0);
-            let (l, p) = self.tree.sample(ctx, u)?;
-            Some((l, (1.0 - p_dist) * p))
+            _ => None,
         }
     }
 
-    /// Probability that [`LightSet::select`] chooses light `light` for the receiver `ctx`.
+    /// Probability that the sample of light `light`'s group ([`LightSet::group_of`]) chooses
+    /// it for the receiver `ctx`. Over the lights of one group the probabilities sum to one
+    /// where the group can reach the point, and are all zero where it cannot.
     #[inline]
     pub fn pmf(&self, ctx: &LightCtx, light: u32) -> f32 {
         let l = light as usize;
@@ -367,16 +422,17 @@ impl LightSet {
         if self.strategy == LightSampler::Power {
             return self.power.as_ref().map_or(0.0, |d| d.pmf[l]);
         }
-        let Some((p_dist, sum)) = self.distant_share(ctx) else {
-            return 0.0;
-        };
         if l >= self.n_finite {
-            if p_dist == 0.0 || !self.emitters[l].distant_reaches(ctx.n, ctx.transmits) {
+            if !self.emitters[l].distant_reaches(ctx.n, ctx.transmits) {
                 return 0.0;
             }
-            p_dist * (self.distant_weight[l - self.n_finite] / sum)
-        } else if p_dist < 1.0 {
-            (1.0 - p_dist) * self.tree.pmf(ctx, light)
+            let sum = self.distant_sum(ctx);
+            if !(sum > 0.0) {
+                return 0.0;
+            }
+            self.distant_weight[l - self.n_finite] / sum
+        } else if self.tree_reaches(ctx) {
+            self.tree.pmf(ctx, light)
         } else {
             0.0
         }
@@ -446,18 +502,26 @@ impl LightSet {
         self.pmf(ctx, li) * d2 / (cos * area)
     }
 
-    /// Sample a light for the receiver `ctx`: `u_sel` chooses the light, `u` the point or
-    /// direction on it. `value` is the unoccluded radiance arriving (for triangles left to
-    /// the caller, who applies the emitter's face rule and textures).
+    /// Sample a light of `group` for the receiver `ctx`: `u_sel` chooses the light, `u` the
+    /// point or direction on it. `value` is the unoccluded radiance arriving (for triangles
+    /// left to the caller, who applies the emitter's face rule and textures).
     #[inline]
-    pub fn sample(&self, ctx: &LightCtx, u_sel: f32, u: Vec2) -> Option<LightSample> {
-        let (i, prob) = self.select(ctx, u_sel)?;
+    pub fn sample(
+        &self,
+        ctx: &LightCtx,
+        group: LightGroup,
+        u_sel: f32,
+        u: Vec2,
+    ) -> Option<LightSample> {
+        let (i, prob) = self.select(ctx, group, u_sel)?;
         let mut ls = self.emitters[i as usize].sample(ctx.p, u, self.env.as_ref())?;
         ls.pdf *= prob;
         ls.light = i;
         (ls.pdf > 0.0).then_some(ls)
     }
 }
+
+const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// Power heuristic (beta = 2) weight of strategy `a` against `b`.
 #[inline]

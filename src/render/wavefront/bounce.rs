@@ -7,22 +7,25 @@ use super::batch::{Batch, LightRay, ShadowReq, Target};
 use super::uniforms;
 use crate::accel::Ray;
 use crate::bsdf::Kernels;
+use crate::math::sampler::Sampler;
+use crate::render::lights::LightGroup;
 use crate::render::path::{Prev, crosses_pane, emission_weight};
 use crate::render::surface::{Shading, offset_origin};
 use crate::render::world::World;
 use glam::{Vec2, Vec3};
 
-/// The light sample of next-event estimation at `sh` and the kernels at its direction, up
-/// to the shadow ray (`None` where the scalar tracer's `direct` ends before it), from the
-/// three numbers `direct` draws: `u_sel`, then `u`.
+/// A light sample of `group` for next-event estimation at `sh` and the kernels at its
+/// direction, up to the shadow ray (`None` where the scalar tracer's `light_sample` ends
+/// before it), from the three numbers it draws: `u_sel`, then `u`.
 pub fn light_request(
     world: &World,
     sh: &Shading,
     wo: Vec3,
+    group: LightGroup,
     u_sel: f32,
     u: Vec2,
 ) -> Option<(LightRay, Kernels)> {
-    let ls = world.lights.sample(&sh.light_ctx(), u_sel, u)?;
+    let ls = world.lights.sample(&sh.light_ctx(), group, u_sel, u)?;
     let k = sh.eval_kernels(wo, ls.wi);
     if k == Kernels::default() {
         return None;
@@ -52,6 +55,30 @@ pub fn light_request(
         abs_cos: sh.abs_cos(ls.wi),
     };
     Some((light, k))
+}
+
+/// The light requests of next-event estimation at `sh`, one per light group of the scene,
+/// as the scalar tracer's `direct` makes them: the first group from `first` (numbers drawn
+/// before the BSDF sample's), the others from `sampler` (after them). `push` receives each
+/// request that gets as far as a shadow ray.
+pub fn light_requests(
+    world: &World,
+    sh: &Shading,
+    wo: Vec3,
+    first: (f32, Vec2),
+    sampler: &mut Sampler,
+    mut push: impl FnMut(LightRay, Kernels),
+) {
+    for (gi, &group) in world.lights.groups().iter().enumerate() {
+        let (u_sel, u) = if gi == 0 {
+            first
+        } else {
+            (sampler.next_1d(), sampler.next_2d())
+        };
+        if let Some((light, k)) = light_request(world, sh, wo, group, u_sel, u) {
+            push(light, k);
+        }
+    }
 }
 
 /// One bounce of every live path whose ray has been extended.
@@ -85,24 +112,29 @@ pub fn shade(b: &mut Batch) {
             path.alive = false;
             continue;
         }
-        // Light sampling (dimensions d..d+3): the shadow ray goes into the stage's batch.
-        let u_bsdf = if !at_limit {
+        // Light sampling: the first group's numbers at dimensions d..d+3, the BSDF sample's
+        // at the next four, any other group's after them; the shadow rays go into the
+        // stage's batch.
+        let (first, u_bsdf) = if !at_limit {
             path.sampler.skip(3);
-            let u_light = Vec2::new(u[1], u[2]);
-            if let Some((light, k)) = light_request(world, &sh, wo, u[0], u_light) {
+            let first = (u[0], Vec2::new(u[1], u[2]));
+            (Some(first), [u[3], u[4], u[5], u[6]])
+        } else {
+            (None, [u[0], u[1], u[2], u[3]])
+        };
+        path.sampler.skip(4);
+        if let Some(first) = first {
+            let shadows = &mut b.shadows;
+            light_requests(world, &sh, wo, first, &mut path.sampler, |light, k| {
                 let bf = beta * sh.bsdf.combine(&k);
                 let target = Target::Path {
                     index: i as u32,
                     bf,
                 };
-                b.shadows.push(ShadowReq { target, light });
-            }
-            [u[3], u[4], u[5], u[6]]
-        } else {
-            [u[0], u[1], u[2], u[3]]
-        };
-        // BSDF sampling (the next four dimensions).
-        path.sampler.skip(4);
+                shadows.push(ShadowReq { target, light });
+            });
+        }
+        // BSDF sampling.
         let (u_lobe, u, u_rr) = (u_bsdf[0], Vec2::new(u_bsdf[1], u_bsdf[2]), u_bsdf[3]);
         let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
             path.alive = false;

@@ -4,7 +4,7 @@
 //! estimate the rest (main, B, Lm, or the beauty behind a skipped transparent hit).
 
 use super::batch::{Batch, Cam, PathState, Role, ShadowReq, Target, mirror_path};
-use super::bounce::light_request;
+use super::bounce::light_requests;
 use super::{extend, uniforms};
 use crate::accel::Ray;
 use crate::math::sampler::Sampler;
@@ -114,14 +114,17 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
         if !sh.absorbing && !(at_limit && !sh.can_cross(wo)) {
             if !at_limit {
                 sampler.skip(3);
-                if let Some((light, k)) = light_request(world, &sh, wo, u[0], Vec2::new(u[1], u[2]))
-                {
-                    let target = Target::Cam { index: ci, k };
-                    b.shadows.push(ShadowReq { target, light });
-                }
             }
+            let first = (!at_limit).then(|| (u[0], Vec2::new(u[1], u[2])));
             let u = if at_limit { &u[..4] } else { &u[3..] };
             sampler.skip(4);
+            if let Some(first) = first {
+                let shadows = &mut b.shadows;
+                light_requests(world, &sh, wo, first, &mut sampler, |light, k| {
+                    let target = Target::Cam { index: ci, k };
+                    shadows.push(ShadowReq { target, light });
+                });
+            }
             let (u_lobe, u) = (u[0], Vec2::new(u[1], u[2]));
             let sampled = sh
                 .sample(wo, u_lobe, u)
