@@ -7,7 +7,8 @@
 //! with another seed: estimated from the mean's own samples it would be correlated with it
 //! (a pixel whose reference missed a rare bright path has both a low mean and a low
 //! variance), which biases the test's mean z upward on heavy-tailed scenes.
-//! Run: `cargo run --release --example make_scene_refs [-- SPP]` (default 2048 spp).
+//! Run: `cargo run --release --example make_scene_refs [-- SPP [SCENE...]]` (default 2048 spp,
+//! every scene).
 
 use epbr::accel::Backend;
 use epbr::imageio::Channel;
@@ -36,8 +37,12 @@ fn main() {
         .nth(1)
         .map(|a| a.parse().expect("SPP is a number"))
         .unwrap_or(2048);
+    let only: Vec<String> = std::env::args().skip(2).collect();
     std::fs::create_dir_all("refs/scenes").expect("refs/scenes");
     for (name, w, h) in SCENES {
+        if !only.is_empty() && !only.iter().any(|o| o == name) {
+            continue;
+        }
         let t = std::time::Instant::now();
         let scene = epbr::loader::load_scene(&Path::new("scenes").join(name)).expect("scene");
         let s = |seed| RenderSettings {

@@ -252,20 +252,22 @@ fn every_plugin_of_the_table_maps_as_documented() {
 }
 
 /// Mitsuba's envmap lookup, written out here independently of the loader: u = atan2(x, -z)
-/// / 2pi, v = acos(y) / pi in the emitter's local frame.
-fn mitsuba_texel(w: usize, h: usize, local: Vec3) -> (usize, usize) {
+/// / 2pi, v = acos(y) / pi in the emitter's local frame, filtered bilinearly between texel
+/// centres (Mitsuba's default), as continuous texel coordinates (away from the u seam).
+fn mitsuba_texel(w: usize, h: usize, local: Vec3) -> (f32, f32) {
     let u = (local.x.atan2(-local.z) / std::f32::consts::TAU).rem_euclid(1.0);
     let v = local.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
     (
-        ((u * w as f32) as usize).min(w - 1),
-        ((v * h as f32) as usize).min(h - 1),
+        u * w as f32 - 0.5,
+        (v * h as f32 - 0.5).clamp(0.0, h as f32 - 1.0),
     )
 }
 
 #[test]
 fn envmap_orientation_is_mitsubas() {
     let dir = scratch("mts-env");
-    // Every texel a distinct colour: (column, row, 1) / size.
+    // Every texel a distinct colour: (column, row, 1) / size; linear in the texel's
+    // position, so the bilinear lookup's value is the continuous position itself.
     let (w, h) = (64usize, 32usize);
     exr(&dir.join("env.exr"), w, h, |x, y| {
         [x as f32 / w as f32, y as f32 / h as f32, 1.0]
@@ -305,9 +307,9 @@ fn envmap_orientation_is_mitsubas() {
         assert!(matches!(env.kind, EnvironmentKind::Map { .. }));
         for d in dirs {
             let (i, j) = mitsuba_texel(w, h, inv * d);
-            let want = 2.0 * Vec3::new(i as f32 / w as f32, j as f32 / h as f32, 1.0);
+            let want = 2.0 * Vec3::new(i / w as f32, j / h as f32, 1.0);
             let got = env.radiance(d);
-            // The resampled case (a turn about X) is bilinear: within a texel of the target.
+            // The resampled case (a turn about X) is filtered twice: within a texel of it.
             let tol = if xf.contains("x=") {
                 2.5 / w as f32 * 2.0
             } else {

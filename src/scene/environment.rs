@@ -3,6 +3,7 @@
 //! Equirectangular orientation: +Y is up; the image's horizontal centre looks down -Z;
 //! u grows toward +X; v = 0 is the top row (+Y). `rotation_y` turns the map about +Y
 //! (radians, counter-clockwise seen from above), and `scale` multiplies its radiance.
+//! Maps are filtered bilinearly between texel centres (Mitsuba's and Cycles' default).
 
 use glam::Vec3;
 use std::f32::consts::PI;
@@ -67,12 +68,44 @@ impl Environment {
                 texels,
             } => {
                 let (u, v) = self.direction_to_uv(d);
-                let x = ((u * *width as f32) as u32).min(width - 1);
-                let y = ((v * *height as f32) as u32).min(height - 1);
-                texels[(y * width + x) as usize] * self.scale
+                bilinear(*width, *height, texels, u, v) * self.scale
             }
         }
     }
+}
+
+/// Bilinear lookup between texel centres, as Mitsuba's `envmap` and Cycles' environment
+/// texture filter by default: wraps around in u (the map is periodic in longitude), clamps
+/// in v (the poles). `u, v` in [0, 1).
+pub fn bilinear(width: u32, height: u32, texels: &[Vec3], u: f32, v: f32) -> Vec3 {
+    let (w, h) = (width as i64, height as i64);
+    let fx = u * width as f32 - 0.5;
+    let fy = (v * height as f32 - 0.5).clamp(0.0, (h - 1) as f32);
+    let (x0, y0) = (fx.floor(), fy.floor());
+    let (tx, ty) = (fx - x0, fy - y0);
+    let x0 = (x0 as i64).rem_euclid(w);
+    let x1 = (x0 + 1) % w;
+    let y0 = y0 as i64;
+    let y1 = (y0 + 1).min(h - 1);
+    let at = |x: i64, y: i64| texels[(y * w + x) as usize];
+    (at(x0, y0) * (1.0 - tx) + at(x1, y0) * tx) * (1.0 - ty)
+        + (at(x0, y1) * (1.0 - tx) + at(x1, y1) * tx) * ty
+}
+
+/// The largest value of a texel and its eight neighbours (wrapping in u, clamped in v): a
+/// bound of the bilinear radiance over the texel's cell, so a sampling density built from it
+/// is positive wherever the radiance is.
+pub fn neighbourhood_max(width: u32, height: u32, texels: &[Vec3], x: u32, y: u32) -> Vec3 {
+    let (w, h) = (width as i64, height as i64);
+    let mut m = Vec3::splat(f32::NEG_INFINITY);
+    for dy in -1..=1i64 {
+        let yy = (y as i64 + dy).clamp(0, h - 1);
+        for dx in -1..=1i64 {
+            let xx = (x as i64 + dx).rem_euclid(w);
+            m = m.max(texels[(yy * w + xx) as usize]);
+        }
+    }
+    m
 }
 
 #[cfg(test)]
@@ -101,5 +134,35 @@ mod tests {
         assert!((u - 0.75).abs() < 1e-6);
         let (_, v) = env.direction_to_uv(Vec3::Y);
         assert!(v < 1e-6);
+    }
+
+    #[test]
+    fn bilinear_hits_texel_centres_wraps_in_u_and_clamps_in_v() {
+        let (w, h) = (4u32, 2u32);
+        let texels: Vec<Vec3> = (0..8).map(|i| Vec3::splat(i as f32)).collect();
+        for y in 0..h {
+            for x in 0..w {
+                let (u, v) = ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+                let got = bilinear(w, h, &texels, u, v);
+                assert!((got - texels[(y * w + x) as usize]).abs().max_element() < 1e-5);
+            }
+        }
+        // Halfway between the last and the first column of row 0: their mean (wrap).
+        let got = bilinear(w, h, &texels, 0.999_999, 0.25);
+        assert!((got.x - 1.5).abs() < 1e-3, "{got}");
+        // Above the first row's centres: row 0 itself (clamp).
+        assert!((bilinear(w, h, &texels, 0.125, 0.0).x - 0.0).abs() < 1e-6);
+        // Midway between rows: their mean.
+        assert!((bilinear(w, h, &texels, 0.375, 0.5).x - 3.0).abs() < 1e-5);
+        // The neighbourhood bound holds everywhere in a texel's cell.
+        for i in 0..200 {
+            let (u, v) = (
+                (i as f32 * 0.618_034).fract(),
+                (i as f32 * 0.414_214).fract(),
+            );
+            let (x, y) = ((u * w as f32) as u32, ((v * h as f32) as u32).min(h - 1));
+            let b = neighbourhood_max(w, h, &texels, x, y);
+            assert!(bilinear(w, h, &texels, u, v).cmple(b + 1e-5).all());
+        }
     }
 }

@@ -3,7 +3,7 @@
 
 use crate::math::distribution::Distribution2D;
 use crate::math::{luminance, warp};
-use crate::scene::environment::{Environment, EnvironmentKind};
+use crate::scene::environment::{Environment, EnvironmentKind, neighbourhood_max};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 
@@ -36,8 +36,13 @@ impl EnvSampler {
                 for y in 0..h {
                     let s = (PI * (y as f32 + 0.5) / h as f32).sin();
                     for x in 0..w {
-                        let l = luminance(texels[y * w + x]).max(0.0);
-                        sum += (l * s) as f64;
+                        // The bilinear radiance's bound over the texel (positive
+                        // wherever the radiance is), so MIS never meets a zero density.
+                        let l = luminance(neighbourhood_max(
+                            *width, *height, texels, x as u32, y as u32,
+                        ))
+                        .max(0.0);
+                        sum += (luminance(texels[y * w + x]).max(0.0) * s) as f64;
                         weights.push(l * s);
                     }
                 }
