@@ -131,22 +131,54 @@ pub struct Batch<'w, 's> {
     /// The SIMD instruction set the stages use.
     pub isa: crate::math::simd::Isa,
     records: Vec<SampleRecord>,
+    /// The camera stage's samplers, numbers and rays.
+    pub cam_samplers: Vec<Sampler>,
+    pub cam_numbers: Vec<super::uniforms::Camera>,
+    pub cam_rays: Vec<Ray>,
+    /// The random-number stage's lanes (sampler states in, raw numbers out).
+    pub lanes: super::uniforms::Lanes,
+}
+
+/// A worker's buffers, kept between batches (a batch is one tile for one sample, so
+/// allocating and growing them per batch cost more than a tenth of the render).
+#[derive(Default)]
+struct Scratch {
+    cams: Vec<Cam>,
+    paths: Vec<PathState>,
+    hits: Vec<Option<SurfaceHit>>,
+    shadows: Vec<ShadowReq>,
+    numbers: Vec<super::uniforms::Bounce>,
+    records: Vec<SampleRecord>,
+    cam_samplers: Vec<Sampler>,
+    cam_numbers: Vec<super::uniforms::Camera>,
+    cam_rays: Vec<Ray>,
+    lanes: super::uniforms::Lanes,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::Cell<Scratch> = std::cell::Cell::new(Scratch::default());
 }
 
 impl<'w, 's> Batch<'w, 's> {
+    /// A batch with this thread's buffers (handed back when it is dropped).
     pub fn new(world: &'w World<'s>, rays: &'w RayGen, settings: &'w RenderSettings) -> Self {
+        let sc = SCRATCH.take();
         Batch {
             world,
             rays,
             settings,
             ps: settings.path_settings(),
-            cams: Vec::new(),
-            paths: Vec::new(),
-            hits: Vec::new(),
-            shadows: Vec::new(),
-            numbers: Vec::new(),
+            cams: sc.cams,
+            paths: sc.paths,
+            hits: sc.hits,
+            shadows: sc.shadows,
+            numbers: sc.numbers,
             isa: crate::math::simd::Isa::detect(),
-            records: Vec::new(),
+            records: sc.records,
+            cam_samplers: sc.cam_samplers,
+            cam_numbers: sc.cam_numbers,
+            cam_rays: sc.cam_rays,
+            lanes: sc.lanes,
         }
     }
 
@@ -206,6 +238,28 @@ impl<'w, 's> Batch<'w, 's> {
                 }
             }
         }
+    }
+}
+
+impl Drop for Batch<'_, '_> {
+    fn drop(&mut self) {
+        use std::mem::take;
+        let mut sc = Scratch {
+            cams: take(&mut self.cams),
+            paths: take(&mut self.paths),
+            hits: take(&mut self.hits),
+            shadows: take(&mut self.shadows),
+            numbers: take(&mut self.numbers),
+            records: take(&mut self.records),
+            cam_samplers: take(&mut self.cam_samplers),
+            cam_numbers: take(&mut self.cam_numbers),
+            cam_rays: take(&mut self.cam_rays),
+            lanes: take(&mut self.lanes),
+        };
+        sc.cams.clear();
+        sc.paths.clear();
+        sc.shadows.clear();
+        SCRATCH.set(sc);
     }
 }
 

@@ -85,7 +85,13 @@ pub fn light_requests(
 pub fn shade(b: &mut Batch) {
     let (world, s) = (b.world, b.ps);
     let samplers = b.paths.iter().map(|p| &p.sampler);
-    uniforms::bounce_numbers(b.settings.sampler, samplers, b.isa, &mut b.numbers);
+    uniforms::bounce_numbers(
+        b.settings.sampler,
+        samplers,
+        b.isa,
+        &mut b.lanes,
+        &mut b.numbers,
+    );
     let lanes = b.paths.iter_mut().zip(&b.hits).zip(&b.numbers);
     for (i, ((path, hit), u)) in lanes.enumerate() {
         let beta = path.walk.beta;

@@ -18,35 +18,43 @@ use glam::Vec2;
 pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
     let set = b.settings;
     let w = b.rays.width;
-    // Camera rays, with every sample's numbers for the camera stage drawn in SIMD lanes.
-    let samplers: Vec<Sampler> = (0..n as u32)
-        .map(|k| Sampler::with_kind(set.sampler, set.seed, first + k, s))
-        .collect();
-    let mut numbers = Vec::with_capacity(n);
-    uniforms::camera_numbers(set.sampler, samplers.iter(), b.isa, &mut numbers);
-    let rays: Vec<Ray> = (0..n as u32)
-        .zip(&numbers)
-        .map(|(k, u)| {
-            let pixel = first + k;
-            let (ox, oy) = if set.pixel_center {
-                (0.5, 0.5)
-            } else {
-                (u[0], u[1])
-            };
-            b.rays.ray((pixel % w) as f32 + ox, (pixel / w) as f32 + oy)
-        })
-        .collect();
-    let hits = extend::trace(b.world, &rays, None);
+    // Camera rays, with every sample's numbers for the camera stage drawn in SIMD lanes (in
+    // the batch's buffers, handed back at the end).
+    let mut samplers = std::mem::take(&mut b.cam_samplers);
+    let mut numbers = std::mem::take(&mut b.cam_numbers);
+    let mut rays = std::mem::take(&mut b.cam_rays);
+    let mut hits = std::mem::take(&mut b.hits);
+    samplers.clear();
+    samplers.extend((0..n as u32).map(|k| Sampler::with_kind(set.sampler, set.seed, first + k, s)));
+    uniforms::camera_numbers(
+        set.sampler,
+        samplers.iter(),
+        b.isa,
+        &mut b.lanes,
+        &mut numbers,
+    );
+    rays.clear();
+    rays.extend((0..n as u32).zip(&numbers).map(|(k, u)| {
+        let pixel = first + k;
+        let (ox, oy) = if set.pixel_center {
+            (0.5, 0.5)
+        } else {
+            (u[0], u[1])
+        };
+        b.rays.ray((pixel % w) as f32 + ox, (pixel / w) as f32 + oy)
+    }));
+    extend::trace(b.world, &rays, &mut hits);
     // First hits.
     b.cams.clear();
     let (world, ps, to_camera) = (b.world, b.ps, &b.rays.camera_from_world);
-    let lanes = rays.into_iter().zip(hits).zip(samplers).zip(&numbers);
-    for (k, (((ray, hit), mut sampler), u)) in lanes.enumerate() {
+    let lanes = rays.iter().zip(&hits).zip(&samplers).zip(&numbers);
+    for (k, (((&ray, hit), sampler), u)) in lanes.enumerate() {
+        let mut sampler = sampler.clone();
         sampler.skip(2);
         let u = &u[2..];
         let ci = k as u32;
         let b_sampler = || Sampler::with_kind(set.sampler, set.seed ^ B_STREAM, first + ci, s);
-        let Some(hit) = hit else {
+        let Some(hit) = *hit else {
             let le = world.lights.escaped_radiance(ray.dir);
             b.cams.push(Cam {
                 rec: SampleRecord {
@@ -182,4 +190,8 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
         }
         b.cams.push(cam);
     }
+    b.cam_samplers = samplers;
+    b.cam_numbers = numbers;
+    b.cam_rays = rays;
+    b.hits = hits;
 }

@@ -8,12 +8,10 @@ use crate::render::shadow::transmittance;
 use crate::render::surface::SurfaceHit;
 use crate::render::world::World;
 
-/// The closest hit of each ray (leaving primitive `skip[i]`, or none).
-pub fn trace(world: &World, rays: &[Ray], skip: Option<&[u32]>) -> Vec<Option<SurfaceHit>> {
-    rays.iter()
-        .enumerate()
-        .map(|(i, r)| world.intersect_surface(r, skip.map_or(u32::MAX, |s| s[i])))
-        .collect()
+/// The closest hit of each camera ray, into `hits`.
+pub fn trace(world: &World, rays: &[Ray], hits: &mut Vec<Option<SurfaceHit>>) {
+    hits.clear();
+    hits.extend(rays.iter().map(|r| world.intersect_surface(r, u32::MAX)));
 }
 
 /// Extend every live path.

@@ -15,14 +15,23 @@ pub type Bounce = [f32; 7];
 /// [`Bounce`] (from dimension 2 on).
 pub type Camera = [f32; 9];
 
+/// The lanes of a draw, kept between stages: sampler states in (4 words per lane, word
+/// major), raw numbers out (one row of lanes per number).
+#[derive(Default)]
+pub struct Lanes {
+    st: Vec<u32>,
+    raw: Vec<u32>,
+}
+
 /// The bounce numbers of every sampler in `samplers` (all of one kind).
 pub fn bounce_numbers<'a>(
     kind: SamplerKind,
     samplers: impl ExactSizeIterator<Item = &'a Sampler>,
     isa: Isa,
+    lanes: &mut Lanes,
     out: &mut Vec<Bounce>,
 ) {
-    numbers::<7>(kind, samplers, isa, out)
+    numbers::<7>(kind, samplers, isa, lanes, out)
 }
 
 /// The camera numbers of every sampler in `samplers` (fresh ones, at dimension 0).
@@ -30,9 +39,10 @@ pub fn camera_numbers<'a>(
     kind: SamplerKind,
     samplers: impl ExactSizeIterator<Item = &'a Sampler>,
     isa: Isa,
+    lanes: &mut Lanes,
     out: &mut Vec<Camera>,
 ) {
-    numbers::<9>(kind, samplers, isa, out)
+    numbers::<9>(kind, samplers, isa, lanes, out)
 }
 
 /// `N` = 7: the bounce layout from each sampler's dimension; `N` = 9: a 2-D draw first, then
@@ -41,24 +51,36 @@ fn numbers<'a, const N: usize>(
     kind: SamplerKind,
     samplers: impl ExactSizeIterator<Item = &'a Sampler>,
     isa: Isa,
+    buf: &mut Lanes,
     out: &mut Vec<[f32; N]>,
 ) {
     let n = samplers.len();
     let lanes = n.div_ceil(8) * 8;
-    let mut st = vec![0u32; 4 * lanes];
+    // The buffers only grow; every word of a draw is written before it is read (the
+    // states of the padding lanes are set to zero).
+    let (st, raw) = (&mut buf.st, &mut buf.raw);
+    if st.len() < 4 * lanes {
+        st.resize(4 * lanes, 0);
+    }
+    if raw.len() < N * lanes {
+        raw.resize(N * lanes, 0);
+    }
+    let (st, raw) = (&mut st[..4 * lanes], &mut raw[..N * lanes]);
     for (i, s) in samplers.enumerate() {
         let (_, v) = s.state();
         for c in 0..4 {
             st[c * lanes + i] = v[c];
         }
     }
-    let mut raw = vec![0u32; N * lanes];
+    for c in 0..4 {
+        st[c * lanes + n..(c + 1) * lanes].fill(0);
+    }
     let jitter = N == 9;
     match isa {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: Isa::Avx2 is only detected on CPUs with AVX2 and FMA.
-        Isa::Avx2 => unsafe { draw_avx2(kind, &st, &mut raw, lanes, jitter) },
-        _ => draw::<PortableU>(kind, &st, &mut raw, lanes, jitter),
+        Isa::Avx2 => unsafe { draw_avx2(kind, st, raw, lanes, jitter) },
+        _ => draw::<PortableU>(kind, st, raw, lanes, jitter),
     }
     out.clear();
     out.extend((0..n).map(|i| std::array::from_fn(|c| u32_to_unit(raw[c * lanes + i]))));
