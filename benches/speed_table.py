@@ -91,8 +91,19 @@ class Worker:
         self.p.wait()
 
 
-def relmse(img, ref):
-    return compare.metrics(img, ref, ['R', 'G', 'B'])['relMSE']
+# Scenes whose relMSE drops the worst fraction of pixels: in the sunlit interior a few
+# caustic fireflies (paths from the sun through the windows' glass found by BSDF sampling)
+# carry errors of 1e5 to 1e8 and decide the plain mean alone, in both renderers and even in
+# their 512-spp references, so the plain relMSE there measures luck, not noise.
+TRIM = {'large-interior': 0.001}
+
+
+def relmse(img, ref, trim=0.0):
+    if not trim:
+        return compare.metrics(img, ref, ['R', 'G', 'B'])['relMSE']
+    img, ref = np.nan_to_num(np.asarray(img, np.float64)), np.asarray(ref, np.float64)
+    err = np.sort(((img - ref) ** 2 / (ref ** 2 + compare.EPS)).mean(axis=2).ravel())
+    return float(err[:len(err) - int(len(err) * trim)].mean())
 
 
 def reference(a, name, renderer, make):
@@ -135,10 +146,10 @@ def bench_scene(a, name):
             seed = rep + 1
             if who == 'epbr':
                 row, img = run_epbr(a, scene, w, h, spp, depth, seed, os.path.join(work, f'epbr_{rep}'))
-                row['relMSE'] = relmse(img, ref_e)
+                row['relMSE'] = relmse(img, ref_e, TRIM.get(name, 0.0))
             else:
                 row, img = mit.render(spp, seed, os.path.join(work, f'mitsuba_{rep}.exr'))
-                row['relMSE'] = relmse(img, ref_m)
+                row['relMSE'] = relmse(img, ref_m, TRIM.get(name, 0.0))
             rows.append(row)
             print(f"  rep {rep} {who:7s}: wall {row['wall_s']:.2f} s, CPU {row['cpu_s']:.2f} s, "
                   f"peak {row['maxrss_kib'] / 1024:.0f} MiB, relMSE {row['relMSE']:.5f}, "
@@ -157,7 +168,7 @@ def bench_scene(a, name):
     m_spp = max(1, min(a.equal_time_max_spp, round(spp * s['epbr']['cpu_s'] / s['mitsuba']['cpu_s'])))
     row, img = mit.render(m_spp, 777, os.path.join(work, 'mitsuba_equal_time.exr'))
     s['equal_time'] = dict(cpu_s=s['epbr']['cpu_s'], epbr_spp=spp, epbr_relMSE=s['epbr']['relMSE'],
-                           mitsuba_spp=m_spp, mitsuba_cpu_s=row['cpu_s'], mitsuba_relMSE=relmse(img, ref_m))
+                           mitsuba_spp=m_spp, mitsuba_cpu_s=row['cpu_s'], mitsuba_relMSE=relmse(img, ref_m, TRIM.get(name, 0.0)))
     mit.close()
     e, m = s['epbr'], s['mitsuba']
     s['ratio'] = dict(Msamples_per_s=e['Msamples_per_s'] / m['Msamples_per_s'],
@@ -165,7 +176,8 @@ def bench_scene(a, name):
                       relMSE_equal_spp=e['relMSE'] / m['relMSE'],
                       relMSE_equal_time=e['relMSE'] / s['equal_time']['mitsuba_relMSE'],
                       efficiency=e['efficiency'] / m['efficiency'], peak_memory=e['peak_mib'] / m['peak_mib'])
-    return dict(scene=name, width=w, height=h, spp=spp, max_depth=depth, triangles=tris, summary=s, runs=rows)
+    return dict(scene=name, width=w, height=h, spp=spp, max_depth=depth, triangles=tris,
+                relMSE_trim=TRIM.get(name, 0.0), summary=s, runs=rows)
 
 
 def run_ref_epbr(a, scene, w, h, depth):
@@ -181,19 +193,24 @@ def table(results):
     f = lambda x, nd=3: f'{x:.{nd}f}' if abs(x) >= 10 ** (-nd) else f'{x:.{nd}g}'  # noqa: E731
     for r in results:
         s, eq = r['summary'], r['summary']['equal_time']
-        label = f"{r['scene']} ({r['triangles']:,})"
+        label = f"{r['scene']} ({r['triangles']:,})" + (
+            ' ¹' if r.get('relMSE_trim') else '')
         for who, name in (('epbr', 'epbr'), ('mitsuba', 'Mitsuba llvm_ad_rgb')):
             x = s[who]
             et = (f"{f(eq['epbr_relMSE'], 5)} ({eq['epbr_spp']} spp)" if who == 'epbr'
                   else f"{f(eq['mitsuba_relMSE'], 5)} ({eq['mitsuba_spp']} spp)")
+            per = f"{x['peak_mib_per_mtri']:.0f}" if r['triangles'] >= 10000 else '—'
             lines.append(f"| {label} | {name} | {f(x['Msamples_per_s'])} | {f(x['Msamples_per_cpu_s'])} | "
                          f"{f(x['relMSE'], 5)} | {et} | {f(x['efficiency'], 1)} | {x['peak_mib']:.0f} | "
-                         f"{x['peak_mib_per_mtri']:.0f} |")
+                         f"{per} |")
             label = ''
         q = s['ratio']
         lines.append(f"| | **epbr / Mitsuba** | **{q['Msamples_per_s']:.2f}×** | **{q['Msamples_per_cpu_s']:.2f}×** | "
                      f"{q['relMSE_equal_spp']:.2f}× | {q['relMSE_equal_time']:.2f}× | **{q['efficiency']:.2f}×** | "
                      f"{q['peak_memory']:.2f}× | |")
+    if any(r.get('relMSE_trim') for r in results):
+        lines += ['', '¹ relMSE without the worst 0.1 % of pixels (caustic fireflies decide the plain mean '
+                  'there; benches/README.md).']
     return '\n'.join(lines)
 
 
