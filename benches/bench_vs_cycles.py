@@ -5,7 +5,8 @@ and epbr's light hierarchy against its former power-based selection on every bun
 Usage (from the repository root; benches/bench_vs_cycles.sh sets up .venv-blender and builds):
   .venv-blender/bin/python benches/bench_vs_cycles.py [--spp 256] [--ref-spp 4096]
         [--width 256 --height 144] [--max-depth 8] [--threads 2] [--scenes-spp 64]
-        [--scenes-ref-spp 1024] [--no-scenes] [--no-cycles] [--json PATH]
+        [--scenes-ref-spp 1024] [--seeds 4] [--also LABEL=EPBR] [--reuse-references]
+        [--no-scenes] [--no-cycles] [--json PATH]
 
 Part 1, epbr against Cycles on scenes/daylit-room (one glTF, read by both: Cycles through
 Blender's own importer, see benches/cycles_render.py for the matched settings):
@@ -20,8 +21,15 @@ Blender's own importer, see benches/cycles_render.py for the matched settings):
     the import); efficiency = 1 / (relMSE * CPU s), and its ratio epbr / Cycles;
   * where the error is: the share of the squared error in the image's worst 1 % of pixels,
     and in the pixels the sun lights directly (reference brighter than 4x the median).
-Part 2, before/after on every folder of scenes/: equal-spp relMSE of the hierarchy (`tree`)
-and of the former rule (`power`) against a `tree` reference of --scenes-ref-spp.
+Part 2, before/after on every folder of scenes/: equal-spp relMSE of the default rule
+(`tree`) and of the former rule (`power`), and of any other epbr binary given with --also
+(its default rule, e.g. an earlier commit's), against a `tree` reference of --scenes-ref-spp.
+Each is rendered with --seeds seeds; the table gives the median over the seeds of relMSE,
+of relMSE without the worst 0.1 % of pixels, and of CPU seconds. (A single firefly can hold
+99.9 % of one image's relMSE, so one seed's ratio is noise; the median is not.)
+
+--reuse-references keeps the references already in out/bench_vs_cycles/ when their spp and
+size match (a reference's expectation does not depend on the light-selection rule).
 
 Writes benches/results/bench_vs_cycles_<date>.json (and prints Markdown tables). Images go
 to out/bench_vs_cycles/.
@@ -92,11 +100,11 @@ def children_cpu():
     return c.ru_utime + c.ru_stime
 
 
-def run_epbr(a, scene, out, spp, seed, extra=(), size=None):
+def run_epbr(a, scene, out, spp, seed, extra=(), size=None, binary=None):
     if os.path.isdir(out):
         shutil.rmtree(out)
     w, h = size or (a.width, a.height)
-    cmd = [a.epbr, 'render', scene, '--spp', str(spp), '--width', str(w), '--height', str(h),
+    cmd = [binary or a.epbr, 'render', scene, '--spp', str(spp), '--width', str(w), '--height', str(h),
            '--seed', str(seed), '--threads', str(a.threads), '--no-x', '-q', '--out', out,
            *extra]
     c0, t0, l0 = children_cpu(), time.perf_counter(), os.getloadavg()[0]
@@ -110,6 +118,41 @@ def run_epbr(a, scene, out, spp, seed, extra=(), size=None):
     row = dict(renderer='epbr', spp=spp, seed=seed, cpu_s=cpu, wall_s=wall,
                render_s=meta.get('seconds_render'), load1=l0, cmd=' '.join(cmd))
     return row, img
+
+
+def reuse_epbr(a, out, spp, size):
+    """The epbr render already in `out` if --reuse-references and it matches."""
+    meta = os.path.join(out, 'meta.json')
+    if not (a.reuse_references and os.path.exists(meta)):
+        return None
+    with open(meta) as f:
+        m = json.load(f)
+    if m.get('spp_done') != spp or (m['camera']['width'], m['camera']['height']) != tuple(size):
+        return None
+    print(f'  reusing {os.path.relpath(out, ROOT)} ({spp} spp)', flush=True)
+    return dict(renderer='epbr', spp=spp, reused=True,
+                render_s=m.get('seconds_render')), read_exr(os.path.join(out, 'beauty.exr'))
+
+
+def reuse_cycles(a, out):
+    """The Cycles render already at `out` if --reuse-references and it matches."""
+    js = out + '.json'
+    if not (a.reuse_references and os.path.exists(js)):
+        return None
+    with open(js) as f:
+        info = json.load(f)
+    if (info['spp'], info['width'], info['height'], info['max_bounces']) != \
+            (a.ref_spp, a.width, a.height, a.max_depth - 2):
+        return None
+    print(f'  reusing {os.path.relpath(out, ROOT)}.exr ({a.ref_spp} spp)', flush=True)
+    return dict(renderer='cycles', spp=a.ref_spp, reused=True, cpu_s=info['cpu_s'],
+                blender=info['blender']), read_exr(out + '.exr')
+
+
+def trimmed(x, r, drop=0.001):
+    """relMSE without the worst `drop` of the pixels."""
+    e = np.sort(rel_mse_map(x, r).ravel())
+    return float(e[:len(e) - max(1, int(len(e) * drop))].mean())
 
 
 def run_cycles(a, out, spp, seed):
@@ -138,8 +181,11 @@ def part_cycles(a, res):
     os.makedirs(OUT, exist_ok=True)
     depth = ['--max-depth', str(a.max_depth)]
     print(f'references: epbr and Cycles at {a.ref_spp} spp ...', flush=True)
-    ref_e_row, ref_e = run_epbr(a, SCENE, os.path.join(OUT, 'epbr_ref'), a.ref_spp, 1000, depth)
-    ref_c_row, ref_c = run_cycles(a, os.path.join(OUT, 'cycles_ref'), a.ref_spp, 1000)
+    ref_e_row, ref_e = reuse_epbr(a, os.path.join(OUT, 'epbr_ref'), a.ref_spp,
+                                  (a.width, a.height)) or \
+        run_epbr(a, SCENE, os.path.join(OUT, 'epbr_ref'), a.ref_spp, 1000, depth)
+    ref_c_row, ref_c = reuse_cycles(a, os.path.join(OUT, 'cycles_ref')) or \
+        run_cycles(a, os.path.join(OUT, 'cycles_ref'), a.ref_spp, 1000)
     means_e, means_c = ref_e.reshape(-1, 3).mean(0), ref_c.reshape(-1, 3).mean(0)
     res['references'] = dict(epbr=ref_e_row, cycles=ref_c_row, epbr_mean=means_e.tolist(),
                              cycles_mean=means_c.tolist(),
@@ -183,30 +229,48 @@ def part_scenes(a, res):
     rows = []
     scenes = sorted(d for d in os.listdir(os.path.join(ROOT, 'scenes'))
                     if os.path.isdir(os.path.join(ROOT, 'scenes', d)))
+    # (label, binary, extra arguments): the default rule, the former rule, --also binaries.
+    rules = [('tree', a.epbr, []), ('power', a.epbr, ['--light-sampler', 'power'])]
+    rules += [(lab, path, []) for lab, path in (x.split('=', 1) for x in a.also)]
+    seeds = list(range(1, a.seeds + 1))
     for s in scenes:
         path = os.path.join(ROOT, 'scenes', s)
         size = SCENE_SIZES.get(s, DEFAULT_SIZE)
         extra = ['--max-depth', str(a.max_depth)] if s == 'daylit-room' else []
         out = os.path.join(OUT, 'scenes', s)
         print(f'{s}: reference at {a.scenes_ref_spp} spp ...', flush=True)
-        ref_row, ref = run_epbr(a, path, out + '_ref', a.scenes_ref_spp, 1000, extra, size)
+        ref_row, ref = reuse_epbr(a, out + '_ref', a.scenes_ref_spp, size) or \
+            run_epbr(a, path, out + '_ref', a.scenes_ref_spp, 1000, extra, size)
         row = dict(scene=s, width=size[0], height=size[1], spp=a.scenes_spp,
-                   ref_spp=a.scenes_ref_spp, ref_cpu_s=ref_row['cpu_s'])
-        for ls in ('tree', 'power'):
-            r, img = run_epbr(a, path, f'{out}_{ls}', a.scenes_spp, 1, extra + ['--light-sampler', ls], size)
-            row[f'relmse_{ls}'] = rel_mse(img, ref)
-            row[f'cpu_s_{ls}'] = r['cpu_s']
+                   ref_spp=a.scenes_ref_spp, ref_cpu_s=ref_row.get('cpu_s'), seeds=seeds)
+        for ls, binary, rx in rules:
+            per = []
+            for seed in seeds:
+                r, img = run_epbr(a, path, f'{out}_{ls}_{seed}', a.scenes_spp, seed,
+                                  extra + rx, size, binary)
+                per.append(dict(seed=seed, relmse=rel_mse(img, ref), trimmed=trimmed(img, ref),
+                                cpu_s=r['cpu_s'], load1=r['load1'], **error_sources(img, ref)))
+            row[ls] = per
+            for k in ('relmse', 'trimmed', 'cpu_s', 'top1pct_share'):
+                row[f'{k}_{ls}'] = float(np.median([p[k] for p in per]))
+            each = ', '.join(f"{p['relmse']:.4g}" for p in per)
+            print(f"  {ls}: median relMSE {row[f'relmse_{ls}']:.5f}, without the worst 0.1 % "
+                  f"{row[f'trimmed_{ls}']:.5f}, CPU {row[f'cpu_s_{ls}']:.2f} s; per seed {each}",
+                  flush=True)
         row['relmse_ratio_power_over_tree'] = row['relmse_power'] / row['relmse_tree']
         rows.append(row)
-        print(f"  tree {row['relmse_tree']:.5f}, power {row['relmse_power']:.5f}", flush=True)
     res['scenes'] = rows
-    print(f'\n| scene | size | relMSE at {a.scenes_spp} spp, power (before) | light hierarchy (after) '
-          f'| before / after | CPU s before / after |')
+    labels = [r[0] for r in rules]
+    print(f'\n| scene | size | median relMSE at {a.scenes_spp} spp over {len(seeds)} seeds: '
+          + ' / '.join(labels) + ' | power / tree | without the worst 0.1 %: '
+          + ' / '.join(labels) + ' | CPU s: ' + ' / '.join(labels) + ' |')
     print('|---|---|---|---|---|---|')
     for r in rows:
-        print(f"| {r['scene']} | {r['width']}x{r['height']} | {r['relmse_power']:.5f} | "
-              f"{r['relmse_tree']:.5f} | {r['relmse_ratio_power_over_tree']:.2f}x | "
-              f"{r['cpu_s_power']:.1f} / {r['cpu_s_tree']:.1f} |")
+        med = ' / '.join(f"{r['relmse_' + l]:.4g}" for l in labels)
+        trim = ' / '.join(f"{r['trimmed_' + l]:.4g}" for l in labels)
+        cpu = ' / '.join(f"{r['cpu_s_' + l]:.2f}" for l in labels)
+        print(f"| {r['scene']} | {r['width']}x{r['height']} | {med} | "
+              f"{r['relmse_ratio_power_over_tree']:.2f}x | {trim} | {cpu} |")
 
 
 def main():
@@ -219,6 +283,10 @@ def main():
     ap.add_argument('--threads', type=int, default=2)
     ap.add_argument('--scenes-spp', type=int, default=64)
     ap.add_argument('--scenes-ref-spp', type=int, default=1024)
+    ap.add_argument('--seeds', type=int, default=4, help='seeds per rule and scene (part 2)')
+    ap.add_argument('--also', action='append', default=[], metavar='LABEL=EPBR',
+                    help='another epbr binary to compare in part 2 (its default rule)')
+    ap.add_argument('--reuse-references', action='store_true')
     ap.add_argument('--no-scenes', action='store_true')
     ap.add_argument('--no-cycles', action='store_true')
     ap.add_argument('--epbr', default=os.path.join(ROOT, 'target', 'release', 'epbr'))

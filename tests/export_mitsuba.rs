@@ -289,7 +289,12 @@ fn export_avoids_what_mitsuba_refuses() {
         );
     }
     assert!(rotates > 0, "the rich scene has a rotated texture and map");
-    let transmissive = ["principledthin", "thindielectric", "dielectric", "roughdielectric"];
+    let transmissive = [
+        "principledthin",
+        "thindielectric",
+        "dielectric",
+        "roughdielectric",
+    ];
     for n in doc
         .descendants()
         .filter(|n| n.has_tag_name("bsdf") && n.attribute("type") == Some("twosided"))

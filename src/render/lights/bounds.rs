@@ -150,6 +150,18 @@ pub struct NodeBounds {
 }
 
 impl NodeBounds {
+    /// The same bounds but for the power: then the importances of the two are in the ratio
+    /// of their powers at every point (both zero together).
+    pub fn same_shape(&self, o: &NodeBounds) -> bool {
+        self.center == o.center
+            && self.radius2 == o.radius2
+            && self.axis == o.axis
+            && self.cos_o == o.cos_o
+            && self.sin_o == o.sin_o
+            && self.cos_e == o.cos_e
+            && self.two_sided == o.two_sided
+    }
+
     /// Importance of the node at the receiving point (see the module doc). Finite, >= 0.
     #[inline]
     pub fn importance(&self, ctx: &LightCtx) -> f32 {

@@ -26,7 +26,8 @@
 //! - "Can reach" uses the receiver's side: an opaque receiver takes nothing from below its
 //!   geometric horizon (a distant light wholly below it, or a finite cluster wholly behind
 //!   it, gets probability zero); a receiver with rough transmission takes light from both
-//!   sides. A group none of whose lights can reach the point takes no sample there.
+//!   sides. Where no distant light can reach the point the distant group takes no sample;
+//!   where no finite light can, the hierarchy's walk returns a light that gives nothing.
 //!
 //! [`LightSampler::Power`] is the former rule, kept as a runtime setting for before/after
 //! comparisons: a single group, every light in proportion to its power, wherever the point.
@@ -365,12 +366,6 @@ impl LightSet {
         sum
     }
 
-    /// Can the hierarchy light the receiver `ctx` at all?
-    #[inline]
-    fn tree_reaches(&self, ctx: &LightCtx) -> bool {
-        !self.tree.is_empty() && self.tree.root_importance(ctx) > 0.0
-    }
-
     /// Choose a light of `group` for the receiver `ctx` with the uniform number `u`: (light
     /// number, probability). None when no light of the group can reach the point.
     #[inline]
@@ -380,10 +375,12 @@ impl LightSet {
                 let (i, p, _) = self.power.as_ref()?.sample(u);
                 Some((i as u32, p))
             }
+            // No separate test of the root's importance (it would cost one more importance
+            // per sample): where it is zero no light of the tree can light the point, the
+            // walk goes on where its nodes say nothing, and the light it returns gives
+            // nothing there (its kernels or its emission toward the point are zero), so no
+            // shadow ray is traced; the walk's probability is still what `pmf` says.
             (LightSampler::Tree, LightGroup::Finite) => {
-                if !self.tree_reaches(ctx) {
-                    return None;
-                }
                 self.tree.sample(ctx, u.clamp(0.0, ONE_MINUS_EPS))
             }
             (LightSampler::Tree, LightGroup::Distant) => {
@@ -411,8 +408,9 @@ impl LightSet {
     }
 
     /// Probability that the sample of light `light`'s group ([`LightSet::group_of`]) chooses
-    /// it for the receiver `ctx`. Over the lights of one group the probabilities sum to one
-    /// where the group can reach the point, and are all zero where it cannot.
+    /// it for the receiver `ctx`. Over the lights of one group the probabilities sum to one,
+    /// except for the distant group where none of its lights can reach the point (all zero:
+    /// it takes no sample there).
     #[inline]
     pub fn pmf(&self, ctx: &LightCtx, light: u32) -> f32 {
         let l = light as usize;
@@ -431,10 +429,8 @@ impl LightSet {
                 return 0.0;
             }
             self.distant_weight[l - self.n_finite] / sum
-        } else if self.tree_reaches(ctx) {
-            self.tree.pmf(ctx, light)
         } else {
-            0.0
+            self.tree.pmf(ctx, light)
         }
     }
 

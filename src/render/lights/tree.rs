@@ -7,7 +7,10 @@
 //! order, so the probability MIS uses for a light found by a BSDF-sampled ray is the very
 //! number light sampling would have produced. Where both children of a node have importance
 //! zero (possible below a node whose looser bounds gave it some), the walk goes on uniformly,
-//! so the probabilities over all lights always sum to one once the root was chosen.
+//! so the probabilities over all lights always sum to one. A node whose two children have
+//! the same bounds but for their power (the two triangles of an axis-aligned quad share a
+//! box and a normal) splits in the ratio of their powers, which is what the importances
+//! would give wherever they are not both zero, without evaluating them.
 //! Allocation-free after the build; the depth is at most [`MAX_DEPTH`], so a light's path
 //! from the root fits one `u64`.
 
@@ -26,6 +29,10 @@ struct Node {
     /// Interior: index of the second child (the first is the next node). Leaf: the light.
     index: u32,
     leaf: bool,
+    /// Interior nodes whose children have the same spatial and directional bounds (the two
+    /// triangles of an axis-aligned quad, say): the first child's probability, the same at
+    /// every point because importance is proportional to power there. Negative otherwise.
+    fixed_first: f32,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -49,10 +56,6 @@ impl LightTree {
         tree
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
-    }
-
     fn build_node(&mut self, lights: &[LightBounds], items: &mut [u32], depth: usize, trail: u64) {
         let at = self.nodes.len();
         let bounds = items
@@ -66,6 +69,7 @@ impl LightTree {
                 bounds: bounds.compact(),
                 index: items[0],
                 leaf: true,
+                fixed_first: -1.0,
             });
             self.trail[items[0] as usize] = trail;
             return;
@@ -74,22 +78,27 @@ impl LightTree {
             bounds: bounds.compact(),
             index: 0,
             leaf: false,
+            fixed_first: -1.0,
         });
         let mid = split(lights, items, &bounds, depth);
         let (a, b) = items.split_at_mut(mid);
         self.build_node(lights, a, depth + 1, trail);
-        self.nodes[at].index = self.nodes.len() as u32;
+        let second = self.nodes.len();
+        self.nodes[at].index = second as u32;
         self.build_node(lights, b, depth + 1, trail | (1u64 << depth));
-    }
-
-    /// Importance of the whole tree at `ctx` (zero when no light in it can contribute).
-    pub fn root_importance(&self, ctx: &LightCtx) -> f32 {
-        self.nodes.first().map_or(0.0, |n| n.bounds.importance(ctx))
+        let (ba, bb) = (self.nodes[at + 1].bounds, self.nodes[second].bounds);
+        if ba.same_shape(&bb) {
+            self.nodes[at].fixed_first = ba.phi / (ba.phi + bb.phi);
+        }
     }
 
     /// Probability of the first child of interior node `i` at `ctx`.
     #[inline]
     fn first_child_prob(&self, i: usize, ctx: &LightCtx) -> f32 {
+        let fixed = self.nodes[i].fixed_first;
+        if fixed >= 0.0 {
+            return fixed;
+        }
         let a = self.nodes[i + 1].bounds.importance(ctx);
         let b = self.nodes[self.nodes[i].index as usize]
             .bounds
@@ -263,6 +272,37 @@ mod tests {
             theta_e: 0.5 * std::f32::consts::PI,
             phi,
             two_sided: false,
+        }
+    }
+
+    #[test]
+    fn siblings_of_one_shape_split_by_power_everywhere() {
+        // The two triangles of a quad facing down at height 1: one box, one normal.
+        let tri = |phi| LightBounds {
+            lo: Vec3::new(-0.5, 1.0, -0.5),
+            hi: Vec3::new(0.5, 1.0, 0.5),
+            axis: -Vec3::Y,
+            theta_o: 0.0,
+            theta_e: 0.5 * std::f32::consts::PI,
+            phi,
+            two_sided: false,
+        };
+        let tree = LightTree::build(&[tri(1.0), tri(3.0)]);
+        for (p, n) in [
+            (Vec3::ZERO, Vec3::Y),
+            (Vec3::new(2.0, 0.3, -1.0), Vec3::X),
+            // Behind the quad and facing away: the importances are both zero.
+            (Vec3::new(0.0, 2.0, 0.0), Vec3::Y),
+        ] {
+            let ctx = LightCtx {
+                p,
+                n,
+                transmits: false,
+            };
+            assert_eq!(tree.pmf(&ctx, 0), 0.25);
+            assert_eq!(tree.pmf(&ctx, 1), 0.75);
+            assert_eq!(tree.sample(&ctx, 0.2), Some((0, 0.25)));
+            assert_eq!(tree.sample(&ctx, 0.3), Some((1, 0.75)));
         }
     }
 
