@@ -183,6 +183,17 @@ fn nan_and_infinities_are_errors_except_depth_on_the_background() {
         &["--mode", "screen-space", "--ssr-source", "beauty"],
         &["beauty.exr", "NaN"],
     );
+    // A beauty.exr of another size than x.exr: both files and sizes are named.
+    let small: Vec<Channel> = ["R", "G", "B"]
+        .iter()
+        .map(|n| Channel::f32(n, vec![0.5; 24 * 16]))
+        .collect();
+    write_exr(&dir.join("beauty.exr"), 24, 16, &small).unwrap();
+    fails(
+        &dir,
+        &["--mode", "screen-space", "--ssr-source", "beauty"],
+        &["beauty.exr is 24x16", "x.exr is 48x32"],
+    );
 }
 
 #[test]
@@ -239,6 +250,20 @@ fn edits_are_checked_against_names_and_modes() {
         .to_string();
     let spec = format!("material={name}:transparency=1");
     fails(&dir, &["--edit", &spec], &["opaque", "screen-space"]);
+    fails(
+        &dir,
+        &["--mode", "layers", "--edit", &spec],
+        &["opaque", "--mode layers", "screen-space"],
+    );
+    // Scaling T where it is 0 changes nothing, so exact mode takes it.
+    let (ok, err) = run(&[
+        dir.to_str().unwrap(),
+        "--edit",
+        &format!("material={name}:transparency*=0.5"),
+        "--out",
+        dir.join("scaled.exr").to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
     let out = dir.join("glass.exr");
     let (ok, err) = run(&[
         dir.to_str().unwrap(),
@@ -378,7 +403,18 @@ fn a_mapping_folder_composes_like_the_render_folder() {
         toml.replace("depth.exr", "small.exr"),
     )
     .unwrap();
-    fails(&dir, &["--mode", "screen-space"], &["small.exr", "8x8"]);
+    // The error names both buffers: the ill-sized one and the first one read (A, albedo.png).
+    fails(
+        &dir,
+        &["--mode", "screen-space"],
+        &[
+            "small.exr",
+            "D is 8x8",
+            "A (",
+            "albedo.png",
+            &format!("{w}x{h}"),
+        ],
+    );
     write_png(
         &dir.join("depth.png"),
         w as u32,
@@ -417,6 +453,53 @@ fn a_mapping_folder_composes_like_the_render_folder() {
     )
     .unwrap();
     fails(&dir, &["--mode", "screen-space"], &["unknown channel `Q2`"]);
+    // No D, Le or B (a network that predicts only A, N, R, M, E): documented defaults with
+    // warnings, and without D every reflection takes the fallback (nothing is marched).
+    let bare: String = toml
+        .lines()
+        .filter(|l| !(l.starts_with("D =") || l.starts_with("Le =") || l.starts_with("B =")))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(
+        !bare.contains("depth.exr") && bare.contains("albedo.png"),
+        "{bare}"
+    );
+    std::fs::write(dir.join("compose.toml"), &bare).unwrap();
+    let out = dir.join("no-depth.exr");
+    let (ok, err) = run(&[
+        dir.to_str().unwrap(),
+        "--mode",
+        "screen-space",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    for warned in [
+        "no D buffer: no screen-space reflections",
+        "fallback",
+        "no Le buffer",
+        "no B buffer",
+        "no T buffer",
+    ] {
+        assert!(err.contains(warned), "no warning `{warned}`: {err}");
+    }
+    let j: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.with_extension("json")).unwrap()).unwrap();
+    let r = &j["outcome"]["reflections"];
+    let n = |k: &str| r[k].as_u64().unwrap();
+    assert!(n("pixels") > 200, "{r}");
+    assert_eq!((n("hits"), n("sky"), n("oracle")), (0, 0, 0), "{r}");
+    assert_eq!(n("fallback") + n("filled"), n("pixels"), "{r}");
+    assert!(
+        j["outcome"]["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("no D buffer")),
+        "the warnings are not in the JSON: {j}"
+    );
+    // Exact mode from the same folder needs the lobe integrals, which it does not have.
+    fails(&dir, &["--mode", "exact"], &["S1", "--mode exact"]);
     std::fs::write(
         dir.join("compose.toml"),
         toml.replace("[camera]\nyfov_deg", "[camera]\nfov"),

@@ -75,6 +75,8 @@ pub fn read_mapping(path: &Path) -> Result<Buffers, ComposeError> {
     let map: MappingFile = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
     let root = path.parent().unwrap_or(Path::new("."));
     let mut buf: Option<Buffers> = None;
+    // The first buffer read (its key and file): the size every other one must have.
+    let mut first: Option<(String, String)> = None;
     for (key, entry) in &map.channels {
         let ch = Ch::from_key(key).ok_or_else(|| {
             let known: Vec<&str> = Ch::ALL.iter().map(|c| c.key()).collect();
@@ -96,9 +98,11 @@ pub fn read_mapping(path: &Path) -> Result<Buffers, ComposeError> {
         let file = root.join(&table.file);
         let (w, h, values) = read_entry(&file, ch, &table)?;
         let b = buf.get_or_insert_with(|| Buffers::new(w, h, path.display().to_string()));
+        let (first_key, first_file) =
+            first.get_or_insert_with(|| (key.clone(), file.display().to_string()));
         if (w, h) != (b.width, b.height) {
             return Err(ComposeError::Input(format!(
-                "{}: {key} is {w}x{h}, but the buffers before it are {}x{}",
+                "{}: {key} is {w}x{h}, but {first_key} ({first_file}) is {}x{}: every buffer must have the same size",
                 file.display(),
                 b.width,
                 b.height
