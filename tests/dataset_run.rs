@@ -317,6 +317,70 @@ fn sigkill_leaves_nothing_that_looks_complete_and_the_rerun_finishes() {
 }
 
 #[test]
+fn target_noise_stops_a_view_or_its_cap_does_and_meta_says_which() {
+    let dir = temp("noise");
+    let write_job = |name: &str, target: f64| {
+        let job = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &job,
+            format!(
+                "name = \"{name}\"\nseed = 3\n[render]\nwidth = 24\nheight = 24\nmax_depth = 3\n[budget]\ntarget_noise = {target}\nmin_spp = 4\nmax_spp = 96\n[[scene]]\npath = \"{}\"\nviews = 1\n",
+                scenes().join("cornell-box").display()
+            ),
+        )
+        .unwrap();
+        job
+    };
+    // The measure recomputed from the files: sqrt(mean(var / (mean^2 + 0.01))) over
+    // pixels and colour channels, var = x.exr's variance of the pixel mean.
+    let measured = |view: &Path| {
+        let b = epbr::imageio::exr::read_exr(&view.join("beauty.exr")).unwrap();
+        let x = epbr::imageio::exr::read_exr(&view.join("x.exr")).unwrap();
+        let mut sum = 0.0f64;
+        let mut n = 0usize;
+        for (c, v) in [("R", "var.R"), ("G", "var.G"), ("B", "var.B")] {
+            let (m, v) = (b.channel(c).unwrap(), x.channel(v).unwrap());
+            for (m, v) in m.iter().zip(v) {
+                sum += *v as f64 / ((*m as f64).powi(2) + 0.01);
+                n += 1;
+            }
+        }
+        (sum / n as f64).sqrt()
+    };
+    // A target the box reaches early (its noise at 4 spp is about 0.3 at 24x24).
+    let out = dir.join("reached");
+    ok(run(&write_job("reached", 0.15), &out, &[]));
+    let v = out.join("views/000000");
+    let m = meta(&v);
+    let b = &m["dataset"]["budget"];
+    assert_eq!(b["stopped_by"], "target_noise", "{b}");
+    let (noise, spp) = (
+        b["noise"].as_f64().unwrap(),
+        m["spp_done"].as_u64().unwrap(),
+    );
+    assert!(
+        noise <= 0.15 && spp >= 4 && spp < 96,
+        "noise {noise} at {spp} spp"
+    );
+    let files = measured(&v);
+    assert!(
+        (files - noise).abs() <= 1e-4 * noise,
+        "meta.json says {noise}, the files give {files}"
+    );
+    // A target it cannot reach within the cap.
+    let out = dir.join("capped");
+    ok(run(&write_job("capped", 1e-4), &out, &[]));
+    let v = out.join("views/000000");
+    let m = meta(&v);
+    let b = &m["dataset"]["budget"];
+    assert_eq!(b["stopped_by"], "max_spp", "{b}");
+    assert_eq!(m["spp_done"].as_u64(), Some(96));
+    let noise = b["noise"].as_f64().unwrap();
+    assert!(noise > 1e-4 && (measured(&v) - noise).abs() <= 1e-4 * noise);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn render_sizes_draw_one_size_per_view() {
     let dir = temp("sizes");
     let sizes = [[16u32, 12u32], [20, 10], [12, 12]];
