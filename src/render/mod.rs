@@ -11,6 +11,7 @@ pub mod camera;
 pub mod film;
 pub mod lights;
 pub mod naive;
+pub mod nee;
 pub mod path;
 pub mod shadow;
 pub mod surface;

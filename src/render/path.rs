@@ -17,8 +17,9 @@ use crate::accel::Ray;
 use crate::bsdf::{BsdfSample, Kernels, Lobe};
 use crate::math::sampler::Sampler;
 use crate::render::buffers::{SampleRecord, XSample};
-use crate::render::lights::{LightCtx, LightGroup, power_heuristic};
-use crate::render::shadow::{MAX_PANE_CROSSINGS, transmittance};
+use crate::render::lights::{LightCtx, power_heuristic};
+use crate::render::nee::light_requests;
+use crate::render::shadow::MAX_PANE_CROSSINGS;
 use crate::render::surface::{Shading, offset_origin};
 use crate::render::world::World;
 use glam::Vec3;
@@ -108,10 +109,9 @@ pub fn crosses_pane(bs: &BsdfSample) -> bool {
 type LightUniforms = (f32, glam::Vec2);
 
 /// Next-event estimation at `sh`, one light sample per light group of the scene
-/// (`lights::LightGroup`): `first` holds the first group's numbers; the other groups draw
-/// theirs from `sampler` (three dimensions each, used or not, so the stream stays aligned).
-/// `add` receives, per sample that arrives, the kernels at the light direction and the
-/// factor that multiplies them (radiance x transmittance x MIS weight x cos / pdf).
+/// (`nee::light_requests`), each shadow ray traced at once. `add` receives, per sample that
+/// arrives, the kernels at the light direction and the factor that multiplies them
+/// (radiance x transmittance x MIS weight x cos / pdf).
 fn direct(
     world: &World,
     sh: &Shading,
@@ -120,53 +120,11 @@ fn direct(
     sampler: &mut Sampler,
     mut add: impl FnMut(&Kernels, Vec3),
 ) {
-    for (gi, &group) in world.lights.groups().iter().enumerate() {
-        let (u_sel, u) = if gi == 0 {
-            first
-        } else {
-            (sampler.next_1d(), sampler.next_2d())
-        };
-        if let Some((k, c)) = light_sample(world, sh, wo, group, u_sel, u) {
+    light_requests(world, sh, wo, first, sampler, |light, k| {
+        if let Some(c) = light.arrive(world) {
             add(&k, c);
         }
-    }
-}
-
-/// One light sample of `group` at `sh` with its shadow ray: the kernels at the light
-/// direction and the factor that multiplies them.
-fn light_sample(
-    world: &World,
-    sh: &Shading,
-    wo: Vec3,
-    group: LightGroup,
-    u_sel: f32,
-    u: glam::Vec2,
-) -> Option<(Kernels, Vec3)> {
-    let ls = world.lights.sample(&sh.light_ctx(), group, u_sel, u)?;
-    let k = sh.eval_kernels(wo, ls.wi);
-    if k == Kernels::default() {
-        return None;
-    }
-    let origin = sh.spawn(ls.wi);
-    let (value, dist, light_prim) = match ls.point {
-        Some(lp) => {
-            let le = world.emission_toward(lp.prim, lp.b, -ls.wi);
-            if le == Vec3::ZERO {
-                return None;
-            }
-            let target = offset_origin(lp.p, lp.n, -ls.wi);
-            (le, (target - origin).length(), lp.prim)
-        }
-        None => (ls.value, ls.dist, u32::MAX),
-    };
-    let tr = transmittance(world, origin, ls.wi, dist, sh.hit.prim, light_prim)?;
-    let w = if ls.delta {
-        1.0
-    } else {
-        power_heuristic(ls.pdf, sh.pdf(wo, ls.wi) * tr.lobe_prob)
-    };
-    let c = value * tr.value * (w * sh.abs_cos(ls.wi) / ls.pdf);
-    c.is_finite().then_some((k, c))
+    });
 }
 
 /// Emission found by a ray from `prev`, MIS-weighted.

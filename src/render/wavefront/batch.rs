@@ -9,6 +9,7 @@ use crate::math::sampler::Sampler;
 use crate::render::RenderSettings;
 use crate::render::buffers::SampleRecord;
 use crate::render::camera::RayGen;
+use crate::render::nee::LightRay;
 use crate::render::path::{PathSettings, Prev, Walk};
 use crate::render::surface::SurfaceHit;
 use crate::render::world::World;
@@ -96,24 +97,6 @@ pub enum Target {
 pub struct ShadowReq {
     pub target: Target,
     pub light: LightRay,
-}
-
-/// A light sample with its shadow segment: the scalar tracer's next-event estimation up to
-/// the transmittance.
-#[derive(Clone, Copy, Debug)]
-pub struct LightRay {
-    pub origin: Vec3,
-    pub dir: Vec3,
-    pub dist: f32,
-    pub skip_from: u32,
-    pub skip_to: u32,
-    /// Unoccluded radiance arriving (or intensity / d² and irradiance for delta lights).
-    pub value: Vec3,
-    pub light_pdf: f32,
-    /// The BSDF's density for the light direction (MIS), unused for delta lights.
-    pub bsdf_pdf: f32,
-    pub delta: bool,
-    pub abs_cos: f32,
 }
 
 pub struct Batch<'w, 's> {

@@ -3,83 +3,13 @@
 //! queued as a shadow request; the BSDF sample, the MIS state, Russian roulette and the next
 //! ray), and the first half of next-event estimation that it shares with the camera stage.
 
-use super::batch::{Batch, LightRay, ShadowReq, Target};
+use super::batch::{Batch, ShadowReq, Target};
 use super::uniforms;
 use crate::accel::Ray;
-use crate::bsdf::Kernels;
-use crate::math::sampler::Sampler;
-use crate::render::lights::LightGroup;
+use crate::render::nee::light_requests;
 use crate::render::path::{Prev, crosses_pane, emission_weight};
-use crate::render::surface::{Shading, offset_origin};
-use crate::render::world::World;
+use crate::render::surface::Shading;
 use glam::{Vec2, Vec3};
-
-/// A light sample of `group` for next-event estimation at `sh` and the kernels at its
-/// direction, up to the shadow ray (`None` where the scalar tracer's `light_sample` ends
-/// before it), from the three numbers it draws: `u_sel`, then `u`.
-pub fn light_request(
-    world: &World,
-    sh: &Shading,
-    wo: Vec3,
-    group: LightGroup,
-    u_sel: f32,
-    u: Vec2,
-) -> Option<(LightRay, Kernels)> {
-    let ls = world.lights.sample(&sh.light_ctx(), group, u_sel, u)?;
-    let k = sh.eval_kernels(wo, ls.wi);
-    if k == Kernels::default() {
-        return None;
-    }
-    let origin = sh.spawn(ls.wi);
-    let (value, dist, light_prim) = match ls.point {
-        Some(lp) => {
-            let le = world.emission_toward(lp.prim, lp.b, -ls.wi);
-            if le == Vec3::ZERO {
-                return None;
-            }
-            let target = offset_origin(lp.p, lp.n, -ls.wi);
-            (le, (target - origin).length(), lp.prim)
-        }
-        None => (ls.value, ls.dist, u32::MAX),
-    };
-    let light = LightRay {
-        origin,
-        dir: ls.wi,
-        dist,
-        skip_from: sh.hit.prim,
-        skip_to: light_prim,
-        value,
-        light_pdf: ls.pdf,
-        bsdf_pdf: if ls.delta { 0.0 } else { sh.pdf(wo, ls.wi) },
-        delta: ls.delta,
-        abs_cos: sh.abs_cos(ls.wi),
-    };
-    Some((light, k))
-}
-
-/// The light requests of next-event estimation at `sh`, one per light group of the scene,
-/// as the scalar tracer's `direct` makes them: the first group from `first` (numbers drawn
-/// before the BSDF sample's), the others from `sampler` (after them). `push` receives each
-/// request that gets as far as a shadow ray.
-pub fn light_requests(
-    world: &World,
-    sh: &Shading,
-    wo: Vec3,
-    first: (f32, Vec2),
-    sampler: &mut Sampler,
-    mut push: impl FnMut(LightRay, Kernels),
-) {
-    for (gi, &group) in world.lights.groups().iter().enumerate() {
-        let (u_sel, u) = if gi == 0 {
-            first
-        } else {
-            (sampler.next_1d(), sampler.next_2d())
-        };
-        if let Some((light, k)) = light_request(world, sh, wo, group, u_sel, u) {
-            push(light, k);
-        }
-    }
-}
 
 /// One bounce of every live path whose ray has been extended.
 pub fn shade(b: &mut Batch) {

@@ -4,12 +4,12 @@
 //! estimate the rest (main, B, Lm, or the beauty behind a skipped transparent hit).
 
 use super::batch::{Batch, Cam, PathState, Role, ShadowReq, Target, mirror_path};
-use super::bounce::light_requests;
 use super::{extend, uniforms};
 use crate::accel::Ray;
 use crate::math::sampler::Sampler;
 use crate::render::B_STREAM;
 use crate::render::buffers::{SampleRecord, XSample};
+use crate::render::nee::light_requests;
 use crate::render::path::{Prev, crosses_pane};
 use crate::render::surface::{Shading, offset_origin};
 use glam::Vec2;

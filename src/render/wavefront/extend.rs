@@ -3,8 +3,6 @@
 
 use super::batch::{Batch, Target};
 use crate::accel::Ray;
-use crate::render::lights::power_heuristic;
-use crate::render::shadow::transmittance;
 use crate::render::surface::SurfaceHit;
 use crate::render::world::World;
 
@@ -29,19 +27,9 @@ pub fn closest(b: &mut Batch) {
 pub fn shadows(b: &mut Batch) {
     let world = b.world;
     for req in b.shadows.drain(..) {
-        let l = &req.light;
-        let Some(tr) = transmittance(world, l.origin, l.dir, l.dist, l.skip_from, l.skip_to) else {
+        let Some(c) = req.light.arrive(world) else {
             continue;
         };
-        let w = if l.delta {
-            1.0
-        } else {
-            power_heuristic(l.light_pdf, l.bsdf_pdf * tr.lobe_prob)
-        };
-        let c = l.value * tr.value * (w * l.abs_cos / l.light_pdf);
-        if !c.is_finite() {
-            continue;
-        }
         match req.target {
             Target::Path { index, bf } => b.paths[index as usize].l += bf * c,
             Target::Cam { index, k } => {

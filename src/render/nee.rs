@@ -1,0 +1,123 @@
+//! Next-event estimation, shared by the scalar tracer (`path`) and the wavefront
+//! (`wavefront`): a light sample per light group becomes a [`LightRay`] (the shadow segment
+//! and everything its contribution needs), and [`LightRay::arrive`] traces it and weights
+//! what arrives. The scalar tracer arrives at once; the wavefront queues the rays and
+//! arrives them as a batch, with the same floating-point operations, so the two give the
+//! same bits.
+
+use crate::bsdf::Kernels;
+use crate::math::sampler::Sampler;
+use crate::render::lights::{LightGroup, power_heuristic};
+use crate::render::shadow::transmittance;
+use crate::render::surface::{Shading, offset_origin};
+use crate::render::world::World;
+use glam::{Vec2, Vec3};
+
+/// A light sample with its shadow segment: next-event estimation up to the transmittance.
+#[derive(Clone, Copy, Debug)]
+pub struct LightRay {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub dist: f32,
+    pub skip_from: u32,
+    pub skip_to: u32,
+    /// Unoccluded radiance arriving (or intensity / d² and irradiance for delta lights).
+    pub value: Vec3,
+    pub light_pdf: f32,
+    /// The BSDF's density for the light direction (MIS), unused for delta lights.
+    pub bsdf_pdf: f32,
+    pub delta: bool,
+    pub abs_cos: f32,
+}
+
+impl LightRay {
+    /// Trace the shadow segment: the factor that multiplies the kernels at the light
+    /// direction (radiance x transmittance x MIS weight x cos / pdf), `None` when nothing
+    /// arrives or the value is not finite.
+    #[inline]
+    pub fn arrive(&self, world: &World) -> Option<Vec3> {
+        let tr = transmittance(
+            world,
+            self.origin,
+            self.dir,
+            self.dist,
+            self.skip_from,
+            self.skip_to,
+        )?;
+        let w = if self.delta {
+            1.0
+        } else {
+            power_heuristic(self.light_pdf, self.bsdf_pdf * tr.lobe_prob)
+        };
+        let c = self.value * tr.value * (w * self.abs_cos / self.light_pdf);
+        c.is_finite().then_some(c)
+    }
+}
+
+/// A light sample of `group` for next-event estimation at `sh` and the kernels at its
+/// direction, up to the shadow ray (`None` where nothing can arrive), from the three numbers
+/// it draws: `u_sel`, then `u`.
+pub fn light_request(
+    world: &World,
+    sh: &Shading,
+    wo: Vec3,
+    group: LightGroup,
+    u_sel: f32,
+    u: Vec2,
+) -> Option<(LightRay, Kernels)> {
+    let ls = world.lights.sample(&sh.light_ctx(), group, u_sel, u)?;
+    let k = sh.eval_kernels(wo, ls.wi);
+    if k == Kernels::default() {
+        return None;
+    }
+    let origin = sh.spawn(ls.wi);
+    let (value, dist, light_prim) = match ls.point {
+        Some(lp) => {
+            let le = world.emission_toward(lp.prim, lp.b, -ls.wi);
+            if le == Vec3::ZERO {
+                return None;
+            }
+            let target = offset_origin(lp.p, lp.n, -ls.wi);
+            (le, (target - origin).length(), lp.prim)
+        }
+        None => (ls.value, ls.dist, u32::MAX),
+    };
+    let light = LightRay {
+        origin,
+        dir: ls.wi,
+        dist,
+        skip_from: sh.hit.prim,
+        skip_to: light_prim,
+        value,
+        light_pdf: ls.pdf,
+        bsdf_pdf: if ls.delta { 0.0 } else { sh.pdf(wo, ls.wi) },
+        delta: ls.delta,
+        abs_cos: sh.abs_cos(ls.wi),
+    };
+    Some((light, k))
+}
+
+/// The light requests of next-event estimation at `sh`, one per light group of the scene
+/// (`lights::LightGroup`): the first group from `first` (numbers drawn before the BSDF
+/// sample's), the others from `sampler` (three dimensions each, used or not, so the stream
+/// stays aligned; a scene with one group draws what it always did). `push` receives each
+/// request that gets as far as a shadow ray.
+pub fn light_requests(
+    world: &World,
+    sh: &Shading,
+    wo: Vec3,
+    first: (f32, Vec2),
+    sampler: &mut Sampler,
+    mut push: impl FnMut(LightRay, Kernels),
+) {
+    for (gi, &group) in world.lights.groups().iter().enumerate() {
+        let (u_sel, u) = if gi == 0 {
+            first
+        } else {
+            (sampler.next_1d(), sampler.next_2d())
+        };
+        if let Some((light, k)) = light_request(world, sh, wo, group, u_sel, u) {
+            push(light, k);
+        }
+    }
+}
