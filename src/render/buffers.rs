@@ -74,3 +74,16 @@ pub struct SampleRecord {
     pub miss_le: Vec3,
     pub x: XSample,
 }
+
+impl SampleRecord {
+    /// A camera sample that saw no geometry (or saw through it): `le` is its beauty and the
+    /// miss value of Le.
+    pub fn miss(le: Vec3) -> Self {
+        SampleRecord {
+            beauty: le,
+            hit: false,
+            miss_le: le,
+            x: XSample::default(),
+        }
+    }
+}

@@ -20,7 +20,7 @@ use crate::render::buffers::{SampleRecord, XSample};
 use crate::render::lights::{LightCtx, power_heuristic};
 use crate::render::nee::light_requests;
 use crate::render::shadow::MAX_PANE_CROSSINGS;
-use crate::render::surface::{Shading, offset_origin};
+use crate::render::surface::{Shading, SurfaceHit, offset_origin};
 use crate::render::world::World;
 use glam::Vec3;
 
@@ -211,6 +211,29 @@ pub fn radiance(
     l
 }
 
+/// The first-hit buffers of a camera ray that hit `hit` (before any light arrives): the
+/// geometry, the material's parameters and its emission.
+pub fn first_hit_x(sh: &Shading, hit: &SurfaceHit, ray: &Ray, to_camera: &glam::Mat3) -> XSample {
+    let p = &sh.point.params;
+    XSample {
+        n_cam: *to_camera * sh.frame.n,
+        n_world: sh.frame.n,
+        depth: hit.t * ray.dir.dot(to_camera.row(2) * -1.0),
+        dist: hit.t,
+        albedo: p.albedo,
+        roughness: p.roughness,
+        metallic: p.metallic,
+        transparency: p.transparency,
+        ior: p.ior,
+        // The effective specular weight lerp(k_s, 1, m) that multiplies F0 S1 + S2 (what the
+        // identity needs; equal to k_s for dielectrics, 1 for metals).
+        ks: sh.bsdf.lobe_weights().specular,
+        ksm: p.specular,
+        le: sh.le,
+        ..XSample::default()
+    }
+}
+
 /// One camera sample: the beauty estimate and, when `want_x`, its first-hit buffers, from
 /// the same paths. The beauty is the sum of the sample's layers `Le + Ld + Ls + Lt`, and the
 /// layers are the lobe terms of the light buffers (`LobeWeights::split`), so both
@@ -227,13 +250,7 @@ pub fn camera_sample(
     b_sampler: &mut Sampler,
 ) -> SampleRecord {
     let Some(hit) = world.intersect_surface(&ray, u32::MAX) else {
-        let le = world.lights.escaped_radiance(ray.dir);
-        return SampleRecord {
-            beauty: le,
-            hit: false,
-            miss_le: le,
-            x: XSample::default(),
-        };
+        return SampleRecord::miss(world.lights.escaped_radiance(ray.dir));
     };
     let wo = -ray.dir;
     let mut sh = Shading::new(world, &hit, wo);
@@ -245,30 +262,9 @@ pub fn camera_sample(
             f32::INFINITY,
         );
         let beauty = radiance(world, s, behind, hit.prim, 1, Prev::Camera, b_sampler);
-        return SampleRecord {
-            beauty,
-            hit: false,
-            miss_le: beauty,
-            x: XSample::default(),
-        };
+        return SampleRecord::miss(beauty);
     }
-    let mut x = XSample {
-        n_cam: *to_camera * sh.frame.n,
-        n_world: sh.frame.n,
-        depth: hit.t * ray.dir.dot(to_camera.row(2) * -1.0),
-        dist: hit.t,
-        albedo: p.albedo,
-        roughness: p.roughness,
-        metallic: p.metallic,
-        transparency: p.transparency,
-        ior: p.ior,
-        // The effective specular weight lerp(k_s, 1, m) that multiplies F0 S1 + S2 (what the
-        // identity needs; equal to k_s for dielectrics, 1 for metals).
-        ks: sh.bsdf.lobe_weights().specular,
-        ksm: p.specular,
-        le: sh.le,
-        ..XSample::default()
-    };
+    let mut x = first_hit_x(&sh, &hit, &ray, to_camera);
     if want_x {
         sh.bsdf = sh.bsdf.with_lobe_floor(s.lobe_floor);
     }

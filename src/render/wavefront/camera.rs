@@ -8,9 +8,9 @@ use super::{extend, uniforms};
 use crate::accel::Ray;
 use crate::math::sampler::Sampler;
 use crate::render::B_STREAM;
-use crate::render::buffers::{SampleRecord, XSample};
+use crate::render::buffers::SampleRecord;
 use crate::render::nee::light_requests;
-use crate::render::path::{Prev, crosses_pane};
+use crate::render::path::{Prev, crosses_pane, first_hit_x};
 use crate::render::surface::{Shading, offset_origin};
 use glam::Vec2;
 
@@ -55,14 +55,8 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
         let ci = k as u32;
         let b_sampler = || Sampler::with_kind(set.sampler, set.seed ^ B_STREAM, first + ci, s);
         let Some(hit) = *hit else {
-            let le = world.lights.escaped_radiance(ray.dir);
             b.cams.push(Cam {
-                rec: SampleRecord {
-                    beauty: le,
-                    hit: false,
-                    miss_le: le,
-                    x: XSample::default(),
-                },
+                rec: SampleRecord::miss(world.lights.escaped_radiance(ray.dir)),
                 ..Cam::default()
             });
             continue;
@@ -94,21 +88,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
         let mut cam = Cam {
             rec: SampleRecord {
                 hit: true,
-                x: XSample {
-                    n_cam: *to_camera * sh.frame.n,
-                    n_world: sh.frame.n,
-                    depth: hit.t * ray.dir.dot(to_camera.row(2) * -1.0),
-                    dist: hit.t,
-                    albedo: p.albedo,
-                    roughness: p.roughness,
-                    metallic: p.metallic,
-                    transparency: p.transparency,
-                    ior: p.ior,
-                    ks: sh.bsdf.lobe_weights().specular,
-                    ksm: p.specular,
-                    le: sh.le,
-                    ..XSample::default()
-                },
+                x: first_hit_x(&sh, &hit, &ray, to_camera),
                 ..SampleRecord::default()
             },
             weights: Some(*sh.bsdf.lobe_weights()),
