@@ -253,10 +253,10 @@ struct RenderArgs {
     /// Render the image only, without the intrinsic buffers.
     #[arg(long)]
     no_x: bool,
-    /// Integrator: `path` (NEE + MIS), `wavefront` (the same path tracer scheduled as
-    /// batches of paths through stages; the same samples) or `naive` (BSDF sampling only, a
-    /// cross-check).
-    #[arg(long, value_enum, default_value_t = Integrator::Path)]
+    /// Integrator: `wavefront` (the default: the path tracer scheduled as batches of paths
+    /// through stages, faster), `path` (the scalar path tracer, NEE + MIS, the reference: the
+    /// same samples bit for bit) or `naive` (BSDF sampling only, a cross-check).
+    #[arg(long, value_enum, default_value_t = Integrator::Wavefront)]
     integrator: Integrator,
     /// Random numbers: `sobol` (Owen-scrambled Sobol pairs, lower error) or `independent`.
     #[arg(long, value_enum, default_value_t = SamplerKind::Sobol)]

@@ -313,7 +313,8 @@ fn render_scene(
             seed: ViewRng::new(j.seed, v, Stream::RenderSeed).next_u32(),
             width: chosen.camera.width,
             height: chosen.camera.height,
-            integrator: Integrator::Path,
+            // The same samples as the scalar tracer, bit for bit, in less time.
+            integrator: Integrator::Wavefront,
             accel: args.backend,
             want_x: true,
             ..RenderSettings::default()

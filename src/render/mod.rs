@@ -39,13 +39,14 @@ use world::World;
 )]
 #[serde(rename_all = "lowercase")]
 pub enum Integrator {
-    /// Path tracing with light sampling and MIS (the default).
+    /// Path tracing with light sampling and MIS, one path at a time: the reference (the
+    /// library's default; `epbr render` and `epbr dataset` default to `wavefront`).
     #[default]
     Path,
     /// BSDF sampling only (a cross-check; cannot find point or directional lights).
     Naive,
     /// The path tracer scheduled as a wavefront: batches of paths through stages
-    /// (`render::wavefront`); the same samples as `path`.
+    /// (`render::wavefront`); the same samples as `path`, bit for bit, in fewer instructions.
     Wavefront,
 }
 
