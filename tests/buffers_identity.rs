@@ -22,7 +22,7 @@ fn texture(name: &str, w: u32, h: u32, texels: Vec<Vec4>, filter: Filter) -> Tex
         name: name.into(),
         width: w,
         height: h,
-        texels,
+        texels: texels.into(),
         wrap_s: WrapMode::Repeat,
         wrap_t: WrapMode::Repeat,
         filter,

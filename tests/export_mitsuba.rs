@@ -27,7 +27,8 @@ fn rich_scene() -> Scene {
         texels: (0..h)
             .flat_map(|y| (0..w).map(move |x| (x, y)))
             .map(|(x, y)| f(x, y))
-            .collect(),
+            .collect::<Vec<_>>()
+            .into(),
         wrap_s: epbr::scene::WrapMode::Repeat,
         wrap_t: epbr::scene::WrapMode::Repeat,
         filter: epbr::scene::texture::Filter::Nearest,

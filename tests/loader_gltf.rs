@@ -263,12 +263,12 @@ fn materials_factors_textures_and_extensions() {
     let bt = &s.textures[tr.texture as usize];
     assert_eq!((bt.width, bt.height), (2, 1));
     assert!(
-        (bt.texels[0].x - 0.2158605).abs() < 1e-4,
+        (bt.texels.get(0).x - 0.2158605).abs() < 1e-4,
         "sRGB 128/255 -> linear: {}",
-        bt.texels[0].x
+        bt.texels.get(0).x
     );
     assert!(
-        (bt.texels[0].w - 128.0 / 255.0).abs() < 1e-6,
+        (bt.texels.get(0).w - 128.0 / 255.0).abs() < 1e-6,
         "alpha stays linear"
     );
     assert_eq!(
@@ -281,14 +281,14 @@ fn materials_factors_textures_and_extensions() {
     );
     // Metallic-roughness texture: linear, G = roughness, B = metallic.
     let mt = &s.textures[m.metallic_roughness_tex.as_ref().unwrap().texture as usize];
-    assert!((mt.texels[0].y - 0.2).abs() < 1e-6 && (mt.texels[0].z - 0.4).abs() < 1e-6);
+    assert!((mt.texels.get(0).y - 0.2).abs() < 1e-6 && (mt.texels.get(0).z - 0.4).abs() < 1e-6);
     assert_eq!(
         m.transmission_tex.as_ref().unwrap().texture,
         m.metallic_roughness_tex.as_ref().unwrap().texture
     );
     // 16-bit specular texture, linear.
     let st = &s.textures[m.specular_tex.as_ref().unwrap().texture as usize];
-    assert!((st.texels[0].y - 32768.0 / 65535.0).abs() < 1e-6);
+    assert!((st.texels.get(0).y - 32768.0 / 65535.0).abs() < 1e-6);
     // The evaluated parameters at uv where the transform maps to the left texel.
     // uv (0, 0) maps to offset (0.25, 0.5): the left texel, nearest filter.
     let sp = m.eval(&s.textures, &[Vec2::ZERO, Vec2::ZERO]);

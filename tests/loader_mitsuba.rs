@@ -145,7 +145,7 @@ fn every_plugin_of_the_table_maps_as_documented() {
         (t.scale, t.offset),
         (Vec2::new(2.0, 3.0), Vec2::new(0.5, 0.0))
     );
-    let texel = s.textures[t.texture as usize].texels[0];
+    let texel = s.textures[t.texture as usize].texels.get(0);
     assert!(
         (texel.x - 0.5029).abs() < 1e-3,
         "sRGB 188 decodes to 0.503, got {texel}"

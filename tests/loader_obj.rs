@@ -96,7 +96,7 @@ fn mtl_mapping_and_triangulation() {
     assert_eq!((p.roughness, p.metallic, p.specular), (0.3, 0.9, 1.0));
     let t = &s.textures[p.base_color_tex.as_ref().unwrap().texture as usize];
     assert!(
-        (t.texels[0].x - 1.0).abs() < 1e-6 && (t.texels[0].y - 0.2158605).abs() < 1e-4,
+        (t.texels.get(0).x - 1.0).abs() < 1e-6 && (t.texels.get(0).y - 0.2158605).abs() < 1e-4,
         "sRGB decoded"
     );
 
@@ -184,15 +184,15 @@ fn jpeg_and_exr_textures() {
     let c = &s.textures[m.base_color_tex.as_ref().unwrap().texture as usize];
     let srgb = |v: f32| epbr::math::color::srgb_to_linear(v / 255.0);
     assert!(
-        (c.texels[5].x - srgb(200.0)).abs() < 0.02,
+        (c.texels.get(5).x - srgb(200.0)).abs() < 0.02,
         "JPEG decoded and sRGB-linearised: {}",
-        c.texels[5]
+        c.texels.get(5)
     );
-    assert!((c.texels[5].z - srgb(50.0)).abs() < 0.01);
+    assert!((c.texels.get(5).z - srgb(50.0)).abs() < 0.01);
     let e = &s.textures[m.emission_tex.as_ref().unwrap().texture as usize];
     assert_eq!((e.width, e.height), (2, 1));
     assert_eq!(
-        e.texels[1],
+        e.texels.get(1),
         glam::Vec4::new(3.0, 0.5, 0.25, 1.0),
         "EXR is linear, kept as stored"
     );

@@ -106,7 +106,7 @@ impl Writer<'_> {
     ) -> Result<String, OutputError> {
         self.textures += 1;
         let rel = format!("textures/{:03}_{}.exr", self.textures, safe_name(&t.name));
-        let px: Vec<Vec4> = t.texels.iter().map(|&x| f(x)).collect();
+        let px: Vec<Vec4> = t.texels.iter().map(f).collect();
         let ch = |name: &str, k: usize| Channel::f32(name, px.iter().map(|p| p[k]).collect());
         let chans = [ch("R", 0), ch("G", 1), ch("B", 2), ch("A", 3)];
         crate::imageio::exr::write_exr(&self.out.join(&rel), t.width, t.height, &chans)?;
@@ -386,7 +386,11 @@ impl Writer<'_> {
                         name: "environment".into(),
                         width: *width,
                         height: *height,
-                        texels: texels.iter().map(|t| t.extend(1.0)).collect(),
+                        texels: texels
+                            .iter()
+                            .map(|t| t.extend(1.0))
+                            .collect::<Vec<_>>()
+                            .into(),
                         wrap_s: WrapMode::Repeat,
                         wrap_t: WrapMode::ClampToEdge,
                         filter: crate::scene::texture::Filter::Bilinear,

@@ -1,17 +1,18 @@
-//! Decoding texture and environment images into linear float texels.
+//! Decoding texture and environment images into texels.
 //!
 //! PNG, JPEG and WebP (8- and 16-bit, grey or colour, with or without alpha; WebP lossy or
 //! lossless, for `EXT_texture_webp`) go through the `image` crate; OpenEXR (half or float,
 //! R/G/B with optional A) through the `exr` crate. The format is told by the file's first
-//! bytes, not its name. Colour textures (base colour, emission) are sRGB-decoded here, alpha
-//! and data textures (normals, roughness/metallic, transmission, specular) are kept as
-//! stored, EXR is linear already. Image sizes are read from the header and checked against
+//! bytes, not its name. 8-bit images keep their bytes ([`Texels::Rgba8`], decoded at lookup
+//! through a table: sRGB for colour textures); 16-bit ones become linear floats, colour
+//! textures (base colour, emission) sRGB-decoded here; alpha and data textures (normals,
+//! roughness/metallic, transmission, specular) are kept as stored, EXR is linear already. Image sizes are read from the header and checked against
 //! [`limits`](super::limits) before any pixel memory is allocated.
 
 use super::error::LoadError;
 use super::limits::{MAX_TEXTURE_DIM, MAX_TEXTURE_PIXELS};
 use crate::math::color::srgb_to_linear;
-use crate::scene::texture::Filter;
+use crate::scene::texture::{Filter, Table8, Texels};
 use crate::scene::{Texture, WrapMode};
 use glam::{Vec3, Vec4};
 use std::io::Cursor;
@@ -30,7 +31,7 @@ pub enum ColorSpace {
 pub struct Pixels {
     pub width: u32,
     pub height: u32,
-    pub texels: Vec<Vec4>,
+    pub texels: Texels,
 }
 
 const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
@@ -57,13 +58,18 @@ pub fn decode(bytes: &[u8], space: ColorSpace, file: &Path) -> Result<Pixels, Lo
     }
     let mut px = decode_ldr(bytes, file)?;
     if space == ColorSpace::Srgb {
-        for t in &mut px.texels {
-            *t = Vec4::new(
-                srgb_to_linear(t.x),
-                srgb_to_linear(t.y),
-                srgb_to_linear(t.z),
-                t.w,
-            );
+        match &mut px.texels {
+            Texels::F32(v) => {
+                for t in v {
+                    *t = Vec4::new(
+                        srgb_to_linear(t.x),
+                        srgb_to_linear(t.y),
+                        srgb_to_linear(t.z),
+                        t.w,
+                    );
+                }
+            }
+            Texels::Rgba8 { colour, .. } => *colour = colour.srgb(),
         }
     }
     Ok(px)
@@ -117,7 +123,7 @@ pub fn load_environment_exr(
     }
     let px = decode_exr(&bytes, path)?;
     let mut texels = Vec::with_capacity(px.texels.len());
-    for t in &px.texels {
+    for t in px.texels.iter() {
         let c = t.truncate();
         // Negative or non-finite radiance would poison the integrator's sampling tables.
         texels.push(if c.is_finite() {
@@ -172,13 +178,39 @@ fn decode_ldr(bytes: &[u8], file: &Path) -> Result<Pixels, LoadError> {
     let mut r = reader()?;
     r.limits(limits);
     let img = r.decode().map_err(|e| bad(&e))?;
-    let rgba = img.to_rgba32f();
-    let texels = rgba.pixels().map(|p| Vec4::from_array(p.0)).collect();
     Ok(Pixels {
         width: w,
         height: h,
-        texels,
+        texels: texels_of(img),
     })
+}
+
+/// An 8-bit image keeps its bytes (grey expanded to RGB, missing alpha 255: `to_rgba8`),
+/// decoded through the tables that give the floats `to_rgba32f` gives (its grey and its RGB
+/// conversions differ; the tests below check both against it); anything deeper becomes
+/// floats by `to_rgba32f`.
+fn texels_of(img: image::DynamicImage) -> Texels {
+    use image::ColorType::*;
+    let (colour, alpha) = match img.color() {
+        // Grey expands by v * (1/255); a missing alpha is 1.0 = Div's 255.
+        L8 => (Table8::MulRecip, Table8::Div),
+        La8 => (Table8::MulRecip, Table8::MulRecip),
+        // RGB(A) converts channel by channel, v / 255.
+        Rgb8 | Rgba8 => (Table8::Div, Table8::Div),
+        _ => {
+            return Texels::F32(
+                img.to_rgba32f()
+                    .pixels()
+                    .map(|p| Vec4::from_array(p.0))
+                    .collect(),
+            );
+        }
+    };
+    Texels::Rgba8 {
+        data: img.into_rgba8().pixels().map(|p| p.0).collect(),
+        colour,
+        alpha,
+    }
 }
 
 fn decode_exr(bytes: &[u8], file: &Path) -> Result<Pixels, LoadError> {
@@ -215,6 +247,110 @@ fn decode_exr(bytes: &[u8], file: &Path) -> Result<Pixels, LoadError> {
     Ok(Pixels {
         width: size.width() as u32,
         height: size.height() as u32,
-        texels,
+        texels: Texels::F32(texels),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use image::{DynamicImage, ImageBuffer};
+
+    /// The loader's floats before 8-bit texels were kept compact: `to_rgba32f`, then the sRGB
+    /// decode of R, G, B for colour textures.
+    fn old_floats(bytes: &[u8], space: ColorSpace) -> Vec<Vec4> {
+        let img = image::load_from_memory(bytes).unwrap();
+        img.to_rgba32f()
+            .pixels()
+            .map(|p| {
+                let t = Vec4::from_array(p.0);
+                match space {
+                    ColorSpace::Srgb => Vec4::new(
+                        srgb_to_linear(t.x),
+                        srgb_to_linear(t.y),
+                        srgb_to_linear(t.z),
+                        t.w,
+                    ),
+                    ColorSpace::Linear => t,
+                }
+            })
+            .collect()
+    }
+
+    fn png(img: &DynamicImage) -> Vec<u8> {
+        let mut buf = Vec::new();
+        img.write_to(&mut Cursor::new(&mut buf), image::ImageFormat::Png)
+            .unwrap();
+        buf
+    }
+
+    #[test]
+    fn eight_bit_images_stay_compact_and_decode_to_the_old_floats() {
+        // Every byte value in every channel position, for each 8-bit layout PNG holds.
+        let v = |i: u32, k: u32| ((i * 7 + k * 61) % 256) as u8;
+        let (w, h) = (256u32, 2u32);
+        let n = w * h;
+        let images = [
+            DynamicImage::ImageLuma8(ImageBuffer::from_fn(w, h, |x, y| {
+                image::Luma([v(y * w + x, 0)])
+            })),
+            DynamicImage::ImageLumaA8(ImageBuffer::from_fn(w, h, |x, y| {
+                image::LumaA([v(y * w + x, 0), v(y * w + x, 3)])
+            })),
+            DynamicImage::ImageRgb8(ImageBuffer::from_fn(w, h, |x, y| {
+                let i = y * w + x;
+                image::Rgb([v(i, 0), v(i, 1), v(i, 2)])
+            })),
+            DynamicImage::ImageRgba8(ImageBuffer::from_fn(w, h, |x, y| {
+                let i = y * w + x;
+                image::Rgba([v(i, 0), v(i, 1), v(i, 2), v(i, 3)])
+            })),
+        ];
+        let file = Path::new("test.png");
+        for img in &images {
+            let bytes = png(img);
+            for space in [ColorSpace::Srgb, ColorSpace::Linear] {
+                let px = decode(&bytes, space, file).unwrap();
+                assert!(
+                    matches!(px.texels, Texels::Rgba8 { .. }),
+                    "{:?} should stay 8-bit",
+                    img.color()
+                );
+                assert_eq!(px.texels.bytes(), 4 * n as usize);
+                let want = old_floats(&bytes, space);
+                assert_eq!(px.texels.len(), want.len());
+                for (i, (got, want)) in px.texels.iter().zip(&want).enumerate() {
+                    for k in 0..4 {
+                        assert_eq!(
+                            got[k].to_bits(),
+                            want[k].to_bits(),
+                            "{:?} {space:?} texel {i} channel {k}",
+                            img.color()
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sixteen_bit_images_stay_float() {
+        let img = DynamicImage::ImageRgba16(ImageBuffer::from_fn(16, 4, |x, y| {
+            let a = (x * 4099 + y * 997) as u16;
+            image::Rgba([a, a.wrapping_mul(3), 65535 - a, a ^ 0x5555])
+        }));
+        let bytes = png(&img);
+        for space in [ColorSpace::Srgb, ColorSpace::Linear] {
+            let px = decode(&bytes, space, Path::new("t16.png")).unwrap();
+            let Texels::F32(got) = &px.texels else {
+                panic!("16-bit texels must stay float");
+            };
+            let want = old_floats(&bytes, space);
+            assert!(
+                got.iter()
+                    .zip(&want)
+                    .all(|(a, b)| (0..4).all(|k| a[k].to_bits() == b[k].to_bits()))
+            );
+        }
+    }
 }

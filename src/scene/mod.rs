@@ -5,12 +5,14 @@
 //! Conventions (see ARCHITECTURE.md and docs/conventions.md):
 //! - Positions are in scene units (metres for glTF), right-handed, +Y up.
 //! - Triangles are counter-clockwise around their geometric (front-face) normal.
-//! - Colours are linear Rec.709 RGB; textures are decoded to linear floats at load time.
+//! - Colours are linear Rec.709 RGB; texture lookups return linear floats (8-bit textures
+//!   keep their bytes and decode them through a table at lookup, `texels`).
 
 pub mod camera;
 pub mod environment;
 pub mod light;
 pub mod material;
+pub mod texels;
 pub mod texture;
 
 pub use camera::Camera;

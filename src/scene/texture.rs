@@ -1,7 +1,9 @@
-//! Textures: linear float RGBA texels with bilinear filtering and glTF wrap modes.
-//! Colour textures are sRGB-decoded by the loader; data textures (roughness, normals) are
-//! stored as read.
+//! Textures: RGBA texels with bilinear filtering and glTF wrap modes. Lookups return linear
+//! floats; the texels are held as [`Texels`] (floats, or 8-bit values decoded through a table
+//! at lookup: sRGB for colour textures, as stored for data textures such as roughness and
+//! normals).
 
+pub use super::texels::{Table8, Texels};
 use glam::{Vec2, Vec4};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -25,7 +27,7 @@ pub struct Texture {
     pub width: u32,
     pub height: u32,
     /// Row-major, row 0 at the top (v = 0, glTF's convention).
-    pub texels: Vec<Vec4>,
+    pub texels: Texels,
     pub wrap_s: WrapMode,
     pub wrap_t: WrapMode,
     pub filter: Filter,
@@ -71,34 +73,47 @@ impl Texture {
             name: name.to_string(),
             width: 1,
             height: 1,
-            texels: vec![v],
+            texels: Texels::F32(vec![v]),
             wrap_s: WrapMode::Repeat,
             wrap_t: WrapMode::Repeat,
             filter: Filter::Bilinear,
         }
     }
 
-    #[inline]
-    fn texel(&self, x: usize, y: usize) -> Vec4 {
-        self.texels[y * self.width as usize + x]
-    }
-
     /// Filtered lookup at texture coordinates `uv` (texel centres at half-integers).
     pub fn sample(&self, uv: Vec2) -> Vec4 {
-        if !uv.is_finite() || uv.abs().max_element() > 1e6 {
-            return self.texels[0];
+        match &self.texels {
+            Texels::F32(v) => self.filtered(uv, |i| v[i]),
+            Texels::Rgba8 {
+                data,
+                colour,
+                alpha,
+            } => {
+                let (c, a) = (colour.get(), alpha.get());
+                self.filtered(uv, |i| super::texels::decode8(data[i], c, a))
+            }
         }
+    }
+
+    /// The filter and wrap modes over texel `i` (row-major index) as `texel` gives it.
+    #[inline(always)]
+    fn filtered(&self, uv: Vec2, texel: impl Fn(usize) -> Vec4) -> Vec4 {
+        if !uv.is_finite() || uv.abs().max_element() > 1e6 {
+            return texel(0);
+        }
+        let w = self.width as usize;
         match self.filter {
             Filter::Nearest => {
                 let (x, _, _) = axis(uv.x * self.width as f32, self.width, self.wrap_s);
                 let (y, _, _) = axis(uv.y * self.height as f32, self.height, self.wrap_t);
-                self.texel(x, y)
+                texel(y * w + x)
             }
             Filter::Bilinear => {
                 let (x0, x1, fx) = axis(uv.x * self.width as f32 - 0.5, self.width, self.wrap_s);
                 let (y0, y1, fy) = axis(uv.y * self.height as f32 - 0.5, self.height, self.wrap_t);
-                let a = self.texel(x0, y0).lerp(self.texel(x1, y0), fx);
-                let b = self.texel(x0, y1).lerp(self.texel(x1, y1), fx);
+                let (r0, r1) = (y0 * w, y1 * w);
+                let a = texel(r0 + x0).lerp(texel(r0 + x1), fx);
+                let b = texel(r1 + x0).lerp(texel(r1 + x1), fx);
                 a.lerp(b, fy)
             }
         }
@@ -113,7 +128,7 @@ mod tests {
     fn bilinear_and_wrap() {
         let mut t = Texture::constant("t", Vec4::ZERO);
         t.width = 2;
-        t.texels = vec![Vec4::ZERO, Vec4::ONE];
+        t.texels = Texels::F32(vec![Vec4::ZERO, Vec4::ONE]);
         // Between the two texel centres.
         assert!((t.sample(Vec2::new(0.5, 0.5)).x - 0.5).abs() < 1e-6);
         assert!((t.sample(Vec2::new(0.25, 0.5)).x - 0.0).abs() < 1e-6);
@@ -159,5 +174,128 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The lookup before texels were kept compact: a copy of the old `sample` over floats
+    /// decoded at load, the reference the compact storage must equal bit for bit.
+    fn reference_sample(t: &Texture, texels: &[Vec4], uv: Vec2) -> Vec4 {
+        let texel = |x: usize, y: usize| texels[y * t.width as usize + x];
+        if !uv.is_finite() || uv.abs().max_element() > 1e6 {
+            return texels[0];
+        }
+        match t.filter {
+            Filter::Nearest => {
+                let (x, _, _) = axis(uv.x * t.width as f32, t.width, t.wrap_s);
+                let (y, _, _) = axis(uv.y * t.height as f32, t.height, t.wrap_t);
+                texel(x, y)
+            }
+            Filter::Bilinear => {
+                let (x0, x1, fx) = axis(uv.x * t.width as f32 - 0.5, t.width, t.wrap_s);
+                let (y0, y1, fy) = axis(uv.y * t.height as f32 - 0.5, t.height, t.wrap_t);
+                let a = texel(x0, y0).lerp(texel(x1, y0), fx);
+                let b = texel(x0, y1).lerp(texel(x1, y1), fx);
+                a.lerp(b, fy)
+            }
+        }
+    }
+
+    #[test]
+    fn compact_lookup_equals_float_lookup_bit_for_bit() {
+        use crate::math::color::srgb_to_linear;
+        let mut state = 0x1234_5678_9abc_def0u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let modes = [
+            WrapMode::Repeat,
+            WrapMode::MirroredRepeat,
+            WrapMode::ClampToEdge,
+        ];
+        let mut checked = 0usize;
+        for (w, h) in [(1u32, 1u32), (2, 1), (3, 5), (7, 4), (64, 32)] {
+            let data: Vec<[u8; 4]> = (0..w * h)
+                .map(|_| next().to_le_bytes()[..4].try_into().unwrap())
+                .collect();
+            for (colour, alpha) in [
+                (Table8::SrgbDiv, Table8::Div),
+                (Table8::Div, Table8::Div),
+                (Table8::SrgbMulRecip, Table8::MulRecip),
+                (Table8::MulRecip, Table8::MulRecip),
+            ] {
+                // What the loader stored before: to_rgba32f's floats, sRGB-decoded for colour.
+                let unorm = |t: Table8, v: u8| match t {
+                    Table8::Div | Table8::SrgbDiv => v as f32 / 255.0,
+                    Table8::MulRecip | Table8::SrgbMulRecip => v as f32 * (1.0f32 / 255.0),
+                };
+                let c = |v: u8| match colour {
+                    Table8::SrgbDiv | Table8::SrgbMulRecip => srgb_to_linear(unorm(colour, v)),
+                    _ => unorm(colour, v),
+                };
+                let floats: Vec<Vec4> = data
+                    .iter()
+                    .map(|p| Vec4::new(c(p[0]), c(p[1]), c(p[2]), unorm(alpha, p[3])))
+                    .collect();
+                for filter in [Filter::Bilinear, Filter::Nearest] {
+                    for wrap_s in modes {
+                        for wrap_t in modes {
+                            let t = Texture {
+                                name: "t".into(),
+                                width: w,
+                                height: h,
+                                texels: Texels::Rgba8 {
+                                    data: data.clone(),
+                                    colour,
+                                    alpha,
+                                },
+                                wrap_s,
+                                wrap_t,
+                                filter,
+                            };
+                            let mut uvs: Vec<Vec2> = (0..400)
+                                .map(|_| {
+                                    let r = |x: u64| (x >> 40) as f32 / (1u64 << 24) as f32;
+                                    Vec2::new(r(next()) * 6.0 - 3.0, r(next()) * 6.0 - 3.0)
+                                })
+                                .collect();
+                            // Texel centres and edges, far and non-finite coordinates.
+                            for k in -2..=2 * w.max(h) as i32 + 2 {
+                                let u = k as f32 * 0.5 / w as f32;
+                                uvs.push(Vec2::new(u, k as f32 * 0.5 / h as f32));
+                                uvs.push(Vec2::new(u, 1.0 - u));
+                            }
+                            uvs.extend([
+                                Vec2::new(1e7, 0.5),
+                                Vec2::new(f32::NAN, 0.5),
+                                Vec2::new(0.5, f32::INFINITY),
+                                Vec2::new(-1e5, 3e5),
+                                Vec2::new(-0.0, 1.0),
+                            ]);
+                            // The float storage goes through the same filter.
+                            let tf = Texture {
+                                texels: Texels::F32(floats.clone()),
+                                ..t.clone()
+                            };
+                            for uv in uvs {
+                                let want = reference_sample(&t, &floats, uv);
+                                for got in [t.sample(uv), tf.sample(uv)] {
+                                    for k in 0..4 {
+                                        assert_eq!(
+                                            got[k].to_bits(),
+                                            want[k].to_bits(),
+                                            "{w}x{h} {colour:?}/{alpha:?} {filter:?} {wrap_s:?}/{wrap_t:?} uv {uv} channel {k}"
+                                        );
+                                    }
+                                }
+                                checked += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 50_000, "{checked}");
     }
 }

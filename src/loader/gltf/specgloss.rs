@@ -156,7 +156,7 @@ pub fn apply(
             name: format!("{}_{suffix}", out.name),
             width: w,
             height: h,
-            texels,
+            texels: texels.into(),
             wrap_s,
             wrap_t,
             filter,

@@ -129,7 +129,11 @@ pub fn from_mitsuba(w: u32, h: u32, texels: Vec<Vec3>, to_world: &Mat4, scale: f
         name: String::new(),
         width: w,
         height: h,
-        texels: texels.iter().map(|t| t.extend(1.0)).collect(),
+        texels: texels
+            .iter()
+            .map(|t| t.extend(1.0))
+            .collect::<Vec<_>>()
+            .into(),
         wrap_s: crate::scene::WrapMode::Repeat,
         wrap_t: crate::scene::WrapMode::ClampToEdge,
         filter: crate::scene::texture::Filter::Bilinear,

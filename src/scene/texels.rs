@@ -1,0 +1,176 @@
+//! How a texture's texels are held in memory: linear floats, or the file's 8-bit values
+//! decoded at lookup through a 256-entry table.
+//!
+//! An 8-bit texel takes 4 bytes instead of 16, so the textures of a typical interior fit in
+//! the L2 cache. The tables hold exactly the floats the loader used to store (the `image`
+//! crate's `v / 255`, then the sRGB decode for colour channels), so a lookup returns the same
+//! `f32` either way and every image stays bit-identical. Pure data: no file formats here.
+
+use crate::math::color::srgb_to_linear;
+use glam::Vec4;
+use std::sync::LazyLock;
+
+/// A table from an 8-bit channel value to the float the loader stores for it. The `image`
+/// crate's `to_rgba32f`, which the loader used before texels were kept compact, expands bytes
+/// in two ways that differ in the last bit for some values: `v / 255` from RGB and RGBA images,
+/// `v * (1 / 255)` from grey ones; colour textures then take the sRGB decode of that
+/// (`loader::image` tests each layout against `to_rgba32f` for every byte value).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Table8 {
+    /// `v / 255`.
+    Div,
+    /// `v * (1 / 255)`.
+    MulRecip,
+    /// sRGB decode of `v / 255`.
+    SrgbDiv,
+    /// sRGB decode of `v * (1 / 255)`.
+    SrgbMulRecip,
+}
+
+/// `v / 255`, as the `image` crate converts a byte of an RGB(A) image to a float.
+#[inline]
+pub fn unorm8_div(v: u8) -> f32 {
+    v as f32 / u8::MAX as f32
+}
+
+/// `v * (1 / 255)`, as the `image` crate converts a byte of a grey image to a float.
+#[inline]
+pub fn unorm8_mul(v: u8) -> f32 {
+    const R: f32 = 1.0 / u8::MAX as f32;
+    v as f32 * R
+}
+
+fn build(f: impl Fn(u8) -> f32) -> [f32; 256] {
+    std::array::from_fn(|i| f(i as u8))
+}
+
+static DIV: LazyLock<[f32; 256]> = LazyLock::new(|| build(unorm8_div));
+static MUL: LazyLock<[f32; 256]> = LazyLock::new(|| build(unorm8_mul));
+static SRGB_DIV: LazyLock<[f32; 256]> = LazyLock::new(|| build(|v| srgb_to_linear(unorm8_div(v))));
+static SRGB_MUL: LazyLock<[f32; 256]> = LazyLock::new(|| build(|v| srgb_to_linear(unorm8_mul(v))));
+
+impl Table8 {
+    #[inline]
+    pub fn get(self) -> &'static [f32; 256] {
+        match self {
+            Table8::Div => &DIV,
+            Table8::MulRecip => &MUL,
+            Table8::SrgbDiv => &SRGB_DIV,
+            Table8::SrgbMulRecip => &SRGB_MUL,
+        }
+    }
+
+    /// The same expansion followed by the sRGB decode.
+    pub fn srgb(self) -> Table8 {
+        match self {
+            Table8::Div | Table8::SrgbDiv => Table8::SrgbDiv,
+            Table8::MulRecip | Table8::SrgbMulRecip => Table8::SrgbMulRecip,
+        }
+    }
+}
+
+/// One texel through the tables.
+#[inline(always)]
+pub fn decode8(p: [u8; 4], colour: &[f32; 256], alpha: &[f32; 256]) -> Vec4 {
+    Vec4::new(
+        colour[p[0] as usize],
+        colour[p[1] as usize],
+        colour[p[2] as usize],
+        alpha[p[3] as usize],
+    )
+}
+
+/// A texture's texels, row-major, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Texels {
+    /// Linear float RGBA: 16-bit and float images, constants, textures baked from others.
+    F32(Vec<Vec4>),
+    /// An 8-bit image's RGBA bytes as the file holds them (grey expanded to RGB, missing alpha
+    /// 255), decoded at lookup: R, G, B through `colour`, A through `alpha`.
+    Rgba8 {
+        data: Vec<[u8; 4]>,
+        colour: Table8,
+        alpha: Table8,
+    },
+}
+
+impl From<Vec<Vec4>> for Texels {
+    fn from(v: Vec<Vec4>) -> Self {
+        Texels::F32(v)
+    }
+}
+
+impl Texels {
+    pub fn len(&self) -> usize {
+        match self {
+            Texels::F32(v) => v.len(),
+            Texels::Rgba8 { data, .. } => data.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Texel `i` as linear floats.
+    pub fn get(&self, i: usize) -> Vec4 {
+        match self {
+            Texels::F32(v) => v[i],
+            Texels::Rgba8 {
+                data,
+                colour,
+                alpha,
+            } => decode8(data[i], colour.get(), alpha.get()),
+        }
+    }
+
+    /// Every texel as linear floats, in order.
+    pub fn iter(&self) -> impl Iterator<Item = Vec4> + '_ {
+        (0..self.len()).map(|i| self.get(i))
+    }
+
+    /// Bytes of texel memory.
+    pub fn bytes(&self) -> usize {
+        match self {
+            Texels::F32(v) => v.len() * std::mem::size_of::<Vec4>(),
+            Texels::Rgba8 { data, .. } => data.len() * 4,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_hold_their_formulas() {
+        for v in 0..=255u8 {
+            let (d, m) = (v as f32 / 255.0, v as f32 * (1.0f32 / 255.0));
+            let bits = |t: Table8| t.get()[v as usize].to_bits();
+            assert_eq!(bits(Table8::Div), d.to_bits());
+            assert_eq!(bits(Table8::MulRecip), m.to_bits());
+            assert_eq!(bits(Table8::SrgbDiv), srgb_to_linear(d).to_bits());
+            assert_eq!(bits(Table8::SrgbMulRecip), srgb_to_linear(m).to_bits());
+        }
+        // The two expansions are different functions (why there are two tables).
+        assert!((0..=255u8).any(|v| unorm8_div(v) != unorm8_mul(v)));
+        assert_eq!(unorm8_div(255), 1.0);
+        assert_eq!(Table8::MulRecip.srgb(), Table8::SrgbMulRecip);
+        assert_eq!(Table8::SrgbDiv.srgb(), Table8::SrgbDiv);
+    }
+
+    #[test]
+    fn get_and_iter_agree() {
+        let t = Texels::Rgba8 {
+            data: vec![[0, 128, 255, 7], [1, 2, 3, 4]],
+            colour: Table8::SrgbDiv,
+            alpha: Table8::Div,
+        };
+        let v: Vec<Vec4> = t.iter().collect();
+        assert_eq!(v.len(), 2);
+        assert_eq!(v[1], t.get(1));
+        assert_eq!(v[0].z, 1.0);
+        assert_eq!(v[0].w, 7.0 / 255.0);
+        assert_eq!(t.bytes(), 8);
+    }
+}
