@@ -42,6 +42,7 @@
 //! `delta = true`.
 
 mod bounds;
+mod bounds4;
 mod emitter;
 mod envmap;
 mod tree;

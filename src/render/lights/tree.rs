@@ -11,11 +11,14 @@
 //! the same bounds but for their power (the two triangles of an axis-aligned quad share a
 //! box and a normal) splits in the ratio of their powers, which is what the importances
 //! would give wherever they are not both zero, without evaluating them.
-//! Allocation-free after the build; the depth is at most [`MAX_DEPTH`], so a light's path
-//! from the root fits one `u64`.
+//! Each interior node holds its two children's bounds side by side (`bounds4.rs`), so one
+//! SIMD pass over one contiguous block gives both importances; a tree of one light has no
+//! node and no walk. Allocation-free after the build; the depth is at most [`MAX_DEPTH`], so
+//! a light's path from the root fits one `u64`.
 
 use super::LightCtx;
 use super::bounds::{LightBounds, NodeBounds};
+use super::bounds4::Bounds4;
 
 /// Deepest leaf: the build falls back to median splits from depth [`SAH_DEPTH`], which ends
 /// any input of at most 2^31 lights by this depth.
@@ -23,13 +26,17 @@ pub const MAX_DEPTH: usize = 63;
 const SAH_DEPTH: usize = 32;
 const BUCKETS: usize = 12;
 
+/// A child reference: a node's index, or `LEAF | light`.
+const LEAF: u32 = 1 << 31;
+
+/// An interior node: its two children's bounds side by side, so one SIMD pass gives both
+/// importances ([`Bounds4::importance`], lanes 0 and 1) from one contiguous block.
 #[derive(Clone, Copy, Debug)]
 struct Node {
-    bounds: NodeBounds,
-    /// Interior: index of the second child (the first is the next node). Leaf: the light.
-    index: u32,
-    leaf: bool,
-    /// Interior nodes whose children have the same spatial and directional bounds (the two
+    children: Bounds4,
+    /// The children: node index, or `LEAF | light`.
+    child: [u32; 2],
+    /// Where the two children have the same spatial and directional bounds (the two
     /// triangles of an axis-aligned quad, say): the first child's probability, the same at
     /// every point because importance is proportional to power there. Negative otherwise.
     fixed_first: f32,
@@ -37,7 +44,11 @@ struct Node {
 
 #[derive(Clone, Debug, Default)]
 pub struct LightTree {
+    /// Interior nodes, the root first.
     nodes: Vec<Node>,
+    /// The root: node 0, or `LEAF | 0` for a tree of one light (no walk at all); `None`
+    /// without lights.
+    root: Option<u32>,
     /// Per light: its path from the root, bit k set = second child at depth k.
     trail: Vec<u64>,
 }
@@ -46,18 +57,25 @@ impl LightTree {
     /// A tree over `lights` (index = light number). Lights with `phi <= 0` must not be given.
     pub fn build(lights: &[LightBounds]) -> Self {
         let mut tree = LightTree {
-            nodes: Vec::with_capacity(2 * lights.len()),
+            nodes: Vec::with_capacity(lights.len()),
+            root: None,
             trail: vec![0; lights.len()],
         };
         if !lights.is_empty() {
             let mut items: Vec<u32> = (0..lights.len() as u32).collect();
-            tree.build_node(lights, &mut items, 0, 0);
+            tree.root = Some(tree.build_node(lights, &mut items, 0, 0).0);
         }
         tree
     }
 
-    fn build_node(&mut self, lights: &[LightBounds], items: &mut [u32], depth: usize, trail: u64) {
-        let at = self.nodes.len();
+    /// Build the subtree over `items`: its reference and its bounds.
+    fn build_node(
+        &mut self,
+        lights: &[LightBounds],
+        items: &mut [u32],
+        depth: usize,
+        trail: u64,
+    ) -> (u32, NodeBounds) {
         let bounds = items
             .iter()
             .skip(1)
@@ -65,44 +83,37 @@ impl LightTree {
                 b.union(&lights[i as usize])
             });
         if items.len() == 1 {
-            self.nodes.push(Node {
-                bounds: bounds.compact(),
-                index: items[0],
-                leaf: true,
-                fixed_first: -1.0,
-            });
             self.trail[items[0] as usize] = trail;
-            return;
+            return (LEAF | items[0], bounds.compact());
         }
+        let at = self.nodes.len();
         self.nodes.push(Node {
-            bounds: bounds.compact(),
-            index: 0,
-            leaf: false,
+            children: Bounds4::new(&[]),
+            child: [0; 2],
             fixed_first: -1.0,
         });
         let mid = split(lights, items, &bounds, depth);
         let (a, b) = items.split_at_mut(mid);
-        self.build_node(lights, a, depth + 1, trail);
-        let second = self.nodes.len();
-        self.nodes[at].index = second as u32;
-        self.build_node(lights, b, depth + 1, trail | (1u64 << depth));
-        let (ba, bb) = (self.nodes[at + 1].bounds, self.nodes[second].bounds);
+        let (ra, ba) = self.build_node(lights, a, depth + 1, trail);
+        let (rb, bb) = self.build_node(lights, b, depth + 1, trail | (1u64 << depth));
+        let node = &mut self.nodes[at];
+        node.children = Bounds4::new(&[ba, bb]);
+        node.child = [ra, rb];
         if ba.same_shape(&bb) {
-            self.nodes[at].fixed_first = ba.phi / (ba.phi + bb.phi);
+            node.fixed_first = ba.phi / (ba.phi + bb.phi);
         }
+        (at as u32, bounds.compact())
     }
 
-    /// Probability of the first child of interior node `i` at `ctx`.
+    /// Probability of the first child of `node` at `ctx`.
     #[inline]
-    fn first_child_prob(&self, i: usize, ctx: &LightCtx) -> f32 {
-        let fixed = self.nodes[i].fixed_first;
+    fn first_child_prob(node: &Node, ctx: &LightCtx) -> f32 {
+        let fixed = node.fixed_first;
         if fixed >= 0.0 {
             return fixed;
         }
-        let a = self.nodes[i + 1].bounds.importance(ctx);
-        let b = self.nodes[self.nodes[i].index as usize]
-            .bounds
-            .importance(ctx);
+        let imp = node.children.importance(ctx);
+        let (a, b) = (imp.x, imp.y);
         let sum = a + b;
         if sum > 0.0 { a / sum } else { 0.5 }
     }
@@ -110,47 +121,44 @@ impl LightTree {
     /// Choose a light for the receiver `ctx` with the uniform number `u`: (light, probability).
     #[inline]
     pub fn sample(&self, ctx: &LightCtx, mut u: f32) -> Option<(u32, f32)> {
-        let mut i = 0;
+        let mut at = self.root?;
         let mut pmf = 1.0f32;
-        loop {
-            let node = self.nodes.get(i)?;
-            if node.leaf {
-                return Some((node.index, pmf));
-            }
-            let p = self.first_child_prob(i, ctx);
+        while at & LEAF == 0 {
+            let node = &self.nodes[at as usize];
+            let p = Self::first_child_prob(node, ctx);
             if u < p {
                 pmf *= p;
                 u = (u / p).min(ONE_MINUS_EPS);
-                i += 1;
+                at = node.child[0];
             } else {
                 pmf *= 1.0 - p;
                 u = ((u - p) / (1.0 - p)).clamp(0.0, ONE_MINUS_EPS);
-                i = node.index as usize;
+                at = node.child[1];
             }
         }
+        Some((at & !LEAF, pmf))
     }
 
     /// Probability that [`LightTree::sample`] chooses `light` at `ctx`.
     #[inline]
     pub fn pmf(&self, ctx: &LightCtx, light: u32) -> f32 {
-        let Some(&trail) = self.trail.get(light as usize) else {
+        let (Some(&trail), Some(mut at)) = (self.trail.get(light as usize), self.root) else {
             return 0.0;
         };
-        let mut i = 0;
         let mut pmf = 1.0f32;
         for depth in 0..=MAX_DEPTH {
-            let node = &self.nodes[i];
-            if node.leaf {
-                debug_assert_eq!(node.index, light);
+            if at & LEAF != 0 {
+                debug_assert_eq!(at & !LEAF, light);
                 return pmf;
             }
-            let p = self.first_child_prob(i, ctx);
+            let node = &self.nodes[at as usize];
+            let p = Self::first_child_prob(node, ctx);
             if trail >> depth & 1 == 0 {
                 pmf *= p;
-                i += 1;
+                at = node.child[0];
             } else {
                 pmf *= 1.0 - p;
-                i = node.index as usize;
+                at = node.child[1];
             }
         }
         0.0
