@@ -85,6 +85,12 @@ pub fn sample_vndf(alpha: f32, wo: Vec3, u: Vec2) -> Vec3 {
 /// `G1_exact(wo) max(0, wo.h) D(h) / wo.z`, zero for wo.z <= 0.
 #[inline]
 pub fn pdf_vndf(alpha: f32, wo: Vec3, h: Vec3) -> f32 {
+    pdf_vndf_with_d(alpha, wo, h, d(alpha, h))
+}
+
+/// [`pdf_vndf`] with `d_h = d(alpha, h)` already at hand.
+#[inline]
+pub fn pdf_vndf_with_d(alpha: f32, wo: Vec3, h: Vec3, d_h: f32) -> f32 {
     let cos_oh = wo.dot(h);
     if !(wo.z > 0.0) || !(cos_oh > 0.0) {
         return 0.0;
@@ -92,18 +98,24 @@ pub fn pdf_vndf(alpha: f32, wo: Vec3, h: Vec3) -> f32 {
     // G1_exact(wo) / wo.z written without dividing by a small cosine.
     let z = wo.z;
     let root = (z * z + alpha * alpha * (wo.x * wo.x + wo.y * wo.y)).sqrt();
-    2.0 * cos_oh * d(alpha, h) / (z + root)
+    2.0 * cos_oh * d_h / (z + root)
 }
 
 /// Density per unit solid angle of `reflect(wo, h)` when h is drawn by [`sample_vndf`]:
 /// `pdf_vndf(h) / (4 wo.h)` (the Jacobian of the reflection map). Zero for wo.h <= 0.
 #[inline]
 pub fn pdf_reflected(alpha: f32, wo: Vec3, h: Vec3) -> f32 {
+    pdf_reflected_with_d(alpha, wo, h, d(alpha, h))
+}
+
+/// [`pdf_reflected`] with `d_h = d(alpha, h)` already at hand.
+#[inline]
+pub fn pdf_reflected_with_d(alpha: f32, wo: Vec3, h: Vec3, d_h: f32) -> f32 {
     let cos_oh = wo.dot(h);
     if !(cos_oh > 0.0) {
         return 0.0;
     }
-    pdf_vndf(alpha, wo, h) / (4.0 * cos_oh)
+    pdf_vndf_with_d(alpha, wo, h, d_h) / (4.0 * cos_oh)
 }
 
 #[cfg(test)]

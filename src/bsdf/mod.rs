@@ -206,16 +206,7 @@ impl Bsdf {
         if !Self::valid_wo(wo) || !wi.is_finite() {
             return Kernels::default();
         }
-        let mut k = Kernels::default();
-        if wi.z > 0.0 {
-            k.diffuse = diffuse::kernel(wi);
-            if !self.is_smooth() && (self.weights.specular > 0.0 || self.floor > 0.0) {
-                (k.s1, k.s2) = specular::kernels(self.alpha, wo, wi);
-            }
-        } else if wi.z < 0.0 && !self.is_smooth() && self.params.transparency > 0.0 {
-            k.q = transmission::kernel(self.alpha_t, wo, wi);
-        }
-        k
+        self.eval_parts(None, true, wo, wi).0
     }
 
     /// `(1-t)(1-m) a k.diffuse + k_s_eff (F0 k.s1 + k.s2) + t (1 - F0) k.q`.
@@ -237,20 +228,73 @@ impl Bsdf {
         self.pdf_with(&self.lobe_probabilities(wo), wo, wi)
     }
 
+    /// [`Bsdf::eval_kernels`] and [`Bsdf::pdf`] together, with the selection probabilities
+    /// `p` of this `wo` ([`Bsdf::lobe_probabilities`]) at hand: the half vector and its GGX
+    /// density are computed once for both. The same numbers as the two calls.
+    pub fn eval_with_pdf(&self, p: &LobeProbabilities, wo: Vec3, wi: Vec3) -> (Kernels, f32) {
+        if !Self::valid_wo(wo) || !wi.is_finite() {
+            return (Kernels::default(), 0.0);
+        }
+        self.eval_parts(Some(p), true, wo, wi)
+    }
+
     /// [`Bsdf::pdf`] with the selection probabilities for this `wo` already at hand.
     fn pdf_with(&self, p: &LobeProbabilities, wo: Vec3, wi: Vec3) -> f32 {
+        self.eval_parts(Some(p), false, wo, wi).1
+    }
+
+    /// The one copy of evaluation: the kernels when `want_k`, the mixture density under `p`
+    /// when given, for a valid wo and a finite wi. Each specular lobe's half vector and D
+    /// serve both.
+    #[inline(always)]
+    fn eval_parts(
+        &self,
+        p: Option<&LobeProbabilities>,
+        want_k: bool,
+        wo: Vec3,
+        wi: Vec3,
+    ) -> (Kernels, f32) {
         let smooth = self.is_smooth();
+        let mut k = Kernels::default();
+        let mut pdf = 0.0;
         if wi.z > 0.0 {
-            let mut pdf = p.diffuse * diffuse::pdf(wi);
-            if !smooth && p.specular > 0.0 {
-                pdf += p.specular * specular::pdf(self.alpha, wo, wi);
+            if want_k {
+                k.diffuse = diffuse::kernel(wi);
             }
-            pdf
-        } else if wi.z < 0.0 && !smooth && p.transmission > 0.0 {
-            p.transmission * transmission::pdf(self.alpha_t, wo, wi)
-        } else {
-            0.0
+            if let Some(p) = p {
+                pdf = p.diffuse * diffuse::pdf(wi);
+            }
+            let spec_k = want_k && !smooth && (self.weights.specular > 0.0 || self.floor > 0.0);
+            let spec_p = p.filter(|p| !smooth && p.specular > 0.0);
+            if spec_k || spec_p.is_some() {
+                let hf = specular::half(self.alpha, wo, wi);
+                if spec_k {
+                    (k.s1, k.s2) = hf.map_or((0.0, 0.0), |hf| {
+                        specular::kernels_at(self.alpha, wo, wi, &hf)
+                    });
+                }
+                if let Some(p) = spec_p {
+                    let ps = hf.map_or(0.0, |hf| specular::pdf_at(self.alpha, wo, &hf));
+                    pdf += p.specular * ps;
+                }
+            }
+        } else if wi.z < 0.0 && !smooth {
+            // Thin transmission: the reflection lobe of width alpha_t at the mirrored wi.
+            let tran_k = want_k && self.params.transparency > 0.0;
+            let tran_p = p.filter(|p| p.transmission > 0.0);
+            if tran_k || tran_p.is_some() {
+                let wm = transmission::mirror(wi);
+                let hf = specular::half(self.alpha_t, wo, wm);
+                if tran_k {
+                    k.q = hf.map_or(0.0, |hf| specular::kernels_at(self.alpha_t, wo, wm, &hf).0);
+                }
+                if let Some(p) = tran_p {
+                    let pt = hf.map_or(0.0, |hf| specular::pdf_at(self.alpha_t, wo, &hf));
+                    pdf = p.transmission * pt;
+                }
+            }
         }
+        (k, pdf)
     }
 
     /// Sample a direction from uniform numbers: `u_lobe` chooses the lobe, `u` the direction.
@@ -260,8 +304,21 @@ impl Bsdf {
         if !Self::valid_wo(wo) {
             return None;
         }
-        let p = self.lobe_probabilities(wo);
-        let lobe = choose_lobe(&p, u_lobe);
+        self.sample_with(&self.lobe_probabilities(wo), wo, u_lobe, u)
+    }
+
+    /// [`Bsdf::sample`] with the selection probabilities `p` of this `wo` at hand.
+    pub fn sample_with(
+        &self,
+        p: &LobeProbabilities,
+        wo: Vec3,
+        u_lobe: f32,
+        u: Vec2,
+    ) -> Option<BsdfSample> {
+        if !Self::valid_wo(wo) {
+            return None;
+        }
+        let lobe = choose_lobe(p, u_lobe);
         let smooth = self.is_smooth();
 
         // Delta lobes: discrete probability, coefficients split like the kernels.
@@ -306,15 +363,14 @@ impl Bsdf {
             Lobe::Specular => specular::sample(self.alpha, wo, u)?,
             Lobe::Transmission => transmission::sample(self.alpha_t, wo, u)?,
         };
-        let pdf = if wi.is_finite() {
-            self.pdf_with(&p, wo, wi)
-        } else {
-            0.0
-        };
+        if !wi.is_finite() {
+            return None;
+        }
+        let (kernels, pdf) = self.eval_parts(Some(p), true, wo, wi);
         if !(pdf > 0.0) || !pdf.is_finite() {
             return None;
         }
-        let kernel_weights = self.eval_kernels(wo, wi).scaled(wi.z.abs() / pdf);
+        let kernel_weights = kernels.scaled(wi.z.abs() / pdf);
         if !kernel_weights.is_finite() {
             return None;
         }

@@ -25,13 +25,13 @@ pub fn radiance(world: &World, s: &PathSettings, mut ray: Ray, sampler: &mut Sam
         l += beta * sh.le;
         // At the depth limit only a pane crossing (not a bounce) may continue the path.
         let at_limit = walk.depth >= s.max_depth;
-        if sh.absorbing || (at_limit && !sh.can_cross(wo)) {
+        if sh.absorbing || (at_limit && !sh.can_cross()) {
             break;
         }
         let u_lobe = sampler.next_1d();
         let u = sampler.next_2d();
         let u_rr = sampler.next_1d();
-        let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
+        let Some((wi, bs)) = sh.sample(u_lobe, u) else {
             break;
         };
         if at_limit && !crate::render::path::crosses_pane(&bs) {

@@ -60,13 +60,16 @@ impl LightRay {
 pub fn light_request(
     world: &World,
     sh: &Shading,
-    wo: Vec3,
     group: LightGroup,
     u_sel: f32,
     u: Vec2,
 ) -> Option<(LightRay, Kernels)> {
     let ls = world.lights.sample(&sh.light_ctx(), group, u_sel, u)?;
-    let k = sh.eval_kernels(wo, ls.wi);
+    let (k, bsdf_pdf) = if ls.delta {
+        (sh.eval_kernels(ls.wi), 0.0)
+    } else {
+        sh.eval_with_pdf(ls.wi)
+    };
     if k == Kernels::default() {
         return None;
     }
@@ -90,7 +93,7 @@ pub fn light_request(
         skip_to: light_prim,
         value,
         light_pdf: ls.pdf,
-        bsdf_pdf: if ls.delta { 0.0 } else { sh.pdf(wo, ls.wi) },
+        bsdf_pdf,
         delta: ls.delta,
         abs_cos: sh.abs_cos(ls.wi),
     };
@@ -105,7 +108,6 @@ pub fn light_request(
 pub fn light_requests(
     world: &World,
     sh: &Shading,
-    wo: Vec3,
     first: (f32, Vec2),
     sampler: &mut Sampler,
     mut push: impl FnMut(LightRay, Kernels),
@@ -116,7 +118,7 @@ pub fn light_requests(
         } else {
             (sampler.next_1d(), sampler.next_2d())
         };
-        if let Some((light, k)) = light_request(world, sh, wo, group, u_sel, u) {
+        if let Some((light, k)) = light_request(world, sh, group, u_sel, u) {
             push(light, k);
         }
     }

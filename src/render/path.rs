@@ -115,12 +115,11 @@ type LightUniforms = (f32, glam::Vec2);
 fn direct(
     world: &World,
     sh: &Shading,
-    wo: Vec3,
     first: LightUniforms,
     sampler: &mut Sampler,
     mut add: impl FnMut(&Kernels, Vec3),
 ) {
-    light_requests(world, sh, wo, first, sampler, |light, k| {
+    light_requests(world, sh, first, sampler, |light, k| {
         if let Some(c) = light.arrive(world) {
             add(&k, c);
         }
@@ -169,7 +168,7 @@ pub fn radiance(
         }
         // At the depth limit only a pane crossing (not a bounce) may continue the path.
         let at_limit = walk.depth >= s.max_depth;
-        if sh.absorbing || (at_limit && !sh.can_cross(wo)) {
+        if sh.absorbing || (at_limit && !sh.can_cross()) {
             break;
         }
         // Light sampling: the first group's numbers, the BSDF sample's, the other groups'.
@@ -178,12 +177,12 @@ pub fn radiance(
         let u = sampler.next_2d();
         let u_rr = sampler.next_1d();
         if let Some(first) = first {
-            direct(world, &sh, wo, first, sampler, |k, c| {
+            direct(world, &sh, first, sampler, |k, c| {
                 l += beta * sh.bsdf.combine(k) * c;
             });
         }
         // BSDF sampling.
-        let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
+        let Some((wi, bs)) = sh.sample(u_lobe, u) else {
             break;
         };
         if at_limit && !crosses_pane(&bs) {
@@ -254,7 +253,7 @@ pub fn camera_sample(
     };
     let wo = -ray.dir;
     let mut sh = Shading::new(world, &hit, wo);
-    let p = &sh.point.params;
+    let p = sh.point.params;
     if s.camera_skips_transparent && p.transparency > 0.0 {
         let behind = Ray::new(
             offset_origin(hit.p, hit.ng, ray.dir),
@@ -266,11 +265,11 @@ pub fn camera_sample(
     }
     let mut x = first_hit_x(&sh, &hit, &ray, to_camera);
     if want_x {
-        sh.bsdf = sh.bsdf.with_lobe_floor(s.lobe_floor);
+        sh.set_lobe_floor(s.lobe_floor);
     }
     // With max depth 1 the camera still sees through panes (a crossing is not a bounce).
     let at_limit = s.max_depth <= 1;
-    if !sh.absorbing && !(at_limit && !sh.can_cross(wo)) {
+    if !sh.absorbing && !(at_limit && !sh.can_cross()) {
         let (mut e, mut s1, mut s2, mut q) = (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
         let mut add = |k: &Kernels, c: Vec3| {
             e += k.diffuse * c;
@@ -283,10 +282,10 @@ pub fn camera_sample(
         let u = sampler.next_2d();
         sampler.next_1d();
         if let Some(first) = first {
-            direct(world, &sh, wo, first, sampler, &mut add);
+            direct(world, &sh, first, sampler, &mut add);
         }
         let sampled = sh
-            .sample(wo, u_lobe, u)
+            .sample(u_lobe, u)
             .filter(|(_, bs)| !at_limit || crosses_pane(bs));
         if let Some((wi, bs)) = sampled {
             let cross = crosses_pane(&bs);

@@ -7,7 +7,7 @@
 //! shading-frame side disagrees with its geometric side contributes zero.
 
 use crate::accel::{Hit, Ray};
-use crate::bsdf::{Bsdf, BsdfSample, Kernels};
+use crate::bsdf::{Bsdf, BsdfSample, Kernels, LobeProbabilities};
 use crate::math::Frame;
 use crate::render::lights::LightCtx;
 use crate::render::world::World;
@@ -106,7 +106,15 @@ pub struct Shading {
     pub ng: Vec3,
     /// Shading frame, its normal flipped to the viewer's geometric side.
     pub frame: Frame,
+    /// The BSDF; change its lobe floor only through [`Shading::set_lobe_floor`], which keeps
+    /// the selection probabilities in step.
     pub bsdf: Bsdf,
+    /// Direction toward the viewer (world), and in the shading frame.
+    pub wo: Vec3,
+    pub wo_local: Vec3,
+    /// The BSDF's lobe-selection probabilities for `wo_local`, computed once per vertex for
+    /// the BSDF sample and every light sample's density.
+    probs: LobeProbabilities,
     pub point: SurfacePoint,
     /// Emitted radiance toward the viewer (front face only unless two-sided).
     pub le: Vec3,
@@ -163,11 +171,15 @@ impl Shading {
         let frame = Frame::from_normal(ns);
         let emits = !absorbing && (hit.front || mat.emission_two_sided);
         let le = if emits { point.emission } else { Vec3::ZERO };
+        let wo_local = frame.to_local(wo);
         Shading {
             hit: *hit,
             ng,
             frame,
             bsdf,
+            wo,
+            wo_local,
+            probs: bsdf.lobe_probabilities(wo_local),
             point,
             le,
             absorbing,
@@ -181,29 +193,45 @@ impl Shading {
         (geo > 0.0 && wi_local.z > 0.0) || (geo < 0.0 && wi_local.z < 0.0)
     }
 
-    /// Lobe kernels for world directions (zero where the policy says so).
+    /// Give the BSDF a lobe floor ([`Bsdf::with_lobe_floor`]), selection probabilities
+    /// included.
+    pub fn set_lobe_floor(&mut self, floor: f32) {
+        self.bsdf = self.bsdf.with_lobe_floor(floor);
+        self.probs = self.bsdf.lobe_probabilities(self.wo_local);
+    }
+
+    /// Lobe kernels toward the world direction `wi` (zero where the policy says so).
     #[inline]
-    pub fn eval_kernels(&self, wo: Vec3, wi: Vec3) -> Kernels {
+    pub fn eval_kernels(&self, wi: Vec3) -> Kernels {
         let wi_l = self.frame.to_local(wi);
         if !self.consistent(wi, wi_l) {
             return Kernels::default();
         }
-        self.bsdf.eval_kernels(self.frame.to_local(wo), wi_l)
+        self.bsdf.eval_kernels(self.wo_local, wi_l)
     }
 
+    /// The BSDF sample's density for the world direction `wi` (zero where the policy says so).
     #[inline]
-    pub fn pdf(&self, wo: Vec3, wi: Vec3) -> f32 {
+    pub fn pdf(&self, wi: Vec3) -> f32 {
+        self.eval_with_pdf(wi).1
+    }
+
+    /// [`Shading::eval_kernels`] and [`Shading::pdf`] at once (the same numbers).
+    #[inline]
+    pub fn eval_with_pdf(&self, wi: Vec3) -> (Kernels, f32) {
         let wi_l = self.frame.to_local(wi);
         if !self.consistent(wi, wi_l) {
-            return 0.0;
+            return (Kernels::default(), 0.0);
         }
-        self.bsdf.pdf(self.frame.to_local(wo), wi_l)
+        self.bsdf.eval_with_pdf(&self.probs, self.wo_local, wi_l)
     }
 
     /// Sample a world direction; `None` when the sample does not exist or breaks the policy.
     #[inline]
-    pub fn sample(&self, wo: Vec3, u_lobe: f32, u: Vec2) -> Option<(Vec3, BsdfSample)> {
-        let s = self.bsdf.sample(self.frame.to_local(wo), u_lobe, u)?;
+    pub fn sample(&self, u_lobe: f32, u: Vec2) -> Option<(Vec3, BsdfSample)> {
+        let s = self
+            .bsdf
+            .sample_with(&self.probs, self.wo_local, u_lobe, u)?;
         let wi = self.frame.to_world(s.wi).normalize();
         if !self.consistent(wi, s.wi) {
             return None;
@@ -213,8 +241,8 @@ impl Shading {
 
     /// Can a path cross this surface by a smooth pane's straight-through transmission?
     #[inline]
-    pub fn can_cross(&self, wo: Vec3) -> bool {
-        self.bsdf.transmission_probability(self.frame.to_local(wo)) > 0.0
+    pub fn can_cross(&self) -> bool {
+        self.bsdf.transmission_probability(self.wo_local) > 0.0
     }
 
     /// |cos| between a world direction and the shading normal.

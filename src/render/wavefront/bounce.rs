@@ -44,7 +44,7 @@ pub fn shade(b: &mut Batch) {
         }
         // At the depth limit only a pane crossing (not a bounce) may continue the path.
         let at_limit = path.walk.depth >= s.max_depth;
-        if sh.absorbing || (at_limit && !sh.can_cross(wo)) {
+        if sh.absorbing || (at_limit && !sh.can_cross()) {
             path.alive = false;
             continue;
         }
@@ -61,7 +61,7 @@ pub fn shade(b: &mut Batch) {
         path.sampler.skip(4);
         if let Some(first) = first {
             let shadows = &mut b.shadows;
-            light_requests(world, &sh, wo, first, &mut path.sampler, |light, k| {
+            light_requests(world, &sh, first, &mut path.sampler, |light, k| {
                 let bf = beta * sh.bsdf.combine(&k);
                 let target = Target::Path {
                     index: i as u32,
@@ -72,7 +72,7 @@ pub fn shade(b: &mut Batch) {
         }
         // BSDF sampling.
         let (u_lobe, u, u_rr) = (u_bsdf[0], Vec2::new(u_bsdf[1], u_bsdf[2]), u_bsdf[3]);
-        let Some((wi, bs)) = sh.sample(wo, u_lobe, u) else {
+        let Some((wi, bs)) = sh.sample(u_lobe, u) else {
             path.alive = false;
             continue;
         };

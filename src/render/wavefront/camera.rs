@@ -95,11 +95,11 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
             ..Cam::default()
         };
         if set.want_x {
-            sh.bsdf = sh.bsdf.with_lobe_floor(ps.lobe_floor);
+            sh.set_lobe_floor(ps.lobe_floor);
         }
         // With max depth 1 the camera still sees through panes (a crossing is not a bounce).
         let at_limit = ps.max_depth <= 1;
-        if !sh.absorbing && !(at_limit && !sh.can_cross(wo)) {
+        if !sh.absorbing && !(at_limit && !sh.can_cross()) {
             if !at_limit {
                 sampler.skip(3);
             }
@@ -108,14 +108,14 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
             sampler.skip(4);
             if let Some(first) = first {
                 let shadows = &mut b.shadows;
-                light_requests(world, &sh, wo, first, &mut sampler, |light, k| {
+                light_requests(world, &sh, first, &mut sampler, |light, k| {
                     let target = Target::Cam { index: ci, k };
                     shadows.push(ShadowReq { target, light });
                 });
             }
             let (u_lobe, u) = (u[0], Vec2::new(u[1], u[2]));
             let sampled = sh
-                .sample(wo, u_lobe, u)
+                .sample(u_lobe, u)
                 .filter(|(_, bs)| !at_limit || crosses_pane(bs));
             if let Some((wi, bs)) = sampled {
                 let (depth, prev) = match (crosses_pane(&bs), bs.delta) {
