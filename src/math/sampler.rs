@@ -38,11 +38,23 @@ pub fn hash_combine(seed: u32, v: u32) -> u32 {
 /// [`hash_combine`] of every lane.
 #[inline(always)]
 pub fn hash_combine_lanes<U: U32s>(seed: U, v: U) -> U {
-    let mixed = v
-        .add(U::splat(0x9e37_79b9))
+    hash_combine_mixed(seed, combine_mix(seed), v)
+}
+
+/// The part of [`hash_combine`] that depends on the seed alone, `0x9e3779b9 + (seed << 6) +
+/// (seed >> 2)` (wrapping), so that a stream hashing many words with one seed forms it once.
+#[inline(always)]
+pub fn combine_mix<U: U32s>(seed: U) -> U {
+    U::splat(0x9e37_79b9)
         .add(seed.shl::<6>())
-        .add(seed.shr::<2>());
-    hash_lanes(seed.xor(mixed))
+        .add(seed.shr::<2>())
+}
+
+/// [`hash_combine`] with `mix = combine_mix(seed)` at hand (wrapping addition is associative,
+/// so the bits are the same).
+#[inline(always)]
+pub fn hash_combine_mixed<U: U32s>(seed: U, mix: U, v: U) -> U {
+    hash_lanes(seed.xor(v.add(mix)))
 }
 
 /// A u32 mapped to [0, 1): the top 24 bits, so the result is never 1.0.
@@ -142,13 +154,17 @@ pub fn owen_scramble(x: u32, seed: u32) -> u32 {
 }
 
 /// The stream for one (pixel, sample), consumed dimension by dimension.
+///
+/// Every number is `hash_combine(base, dim)` and, for Sobol, the sample index; so the stream
+/// keeps what depends on the pixel and the sample alone, formed once: `base` (the key of an
+/// independent stream, the pixel key of a Sobol one: independent of the sample index),
+/// `combine_mix(base)`, and the sample index bit-reversed.
 #[derive(Clone, Debug)]
 pub struct Sampler {
     kind: SamplerKind,
-    key: u32,
-    /// Per-pixel key of the Sobol stream (independent of the sample index).
-    pixel_key: u32,
-    sample: u32,
+    base: u32,
+    mix: u32,
+    sample_rev: u32,
     dim: u32,
 }
 
@@ -160,36 +176,39 @@ impl Sampler {
 
     pub fn with_kind(kind: SamplerKind, seed: u32, pixel: u32, sample: u32) -> Self {
         let pixel_key = hash_combine(hash_u32(seed), pixel);
-        let key = hash_combine(pixel_key, sample);
+        let base = match kind {
+            SamplerKind::Independent => hash_combine(pixel_key, sample),
+            SamplerKind::Sobol => pixel_key,
+        };
         Sampler {
             kind,
-            key,
-            pixel_key,
-            sample,
+            base,
+            mix: combine_mix(base),
+            sample_rev: sample.reverse_bits(),
             dim: 0,
         }
     }
 
     #[cfg(test)]
     fn sobol_index(&self, dim: u32) -> (u32, u32) {
-        sobol_index(self.pixel_key, self.sample, dim)
+        sobol_index(self.base, self.mix, self.sample_rev, dim)
     }
 
     #[cfg(test)]
     fn sobol_x(&self, dim: u32) -> u32 {
-        sobol_x(self.pixel_key, self.sample, dim)
+        sobol_x(self.base, self.mix, self.sample_rev, dim)
     }
 
     #[cfg(test)]
     fn sobol_pair(&self, dim: u32) -> (u32, u32) {
-        sobol_pair(self.pixel_key, self.sample, dim)
+        sobol_pair(self.base, self.mix, self.sample_rev, dim)
     }
 
-    /// The stream's kind and state (key, pixel key, sample, next dimension), for drawing
-    /// many streams' numbers at once ([`draw_1d`], [`draw_2d`]).
+    /// The stream's kind and state (base, mix, reversed sample index, next dimension), for
+    /// drawing many streams' numbers at once ([`draw_1d`], [`draw_2d`]).
     #[inline]
     pub fn state(&self) -> (SamplerKind, [u32; 4]) {
-        (self.kind, [self.key, self.pixel_key, self.sample, self.dim])
+        (self.kind, [self.base, self.mix, self.sample_rev, self.dim])
     }
 
     /// Move past `n` dimensions drawn elsewhere (by [`draw_1d`] / [`draw_2d`]).
@@ -205,32 +224,33 @@ impl Sampler {
 
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        let v = draw_1d(self.kind, self.key, self.pixel_key, self.sample, self.dim);
+        let v = draw_1d(self.kind, self.base, self.mix, self.sample_rev, self.dim);
         self.dim += 1;
         u32_to_unit(v)
     }
 
     #[inline]
     pub fn next_2d(&mut self) -> glam::Vec2 {
-        let (x, y) = draw_2d(self.kind, self.key, self.pixel_key, self.sample, self.dim);
+        let (x, y) = draw_2d(self.kind, self.base, self.mix, self.sample_rev, self.dim);
         self.dim += 2;
         glam::Vec2::new(u32_to_unit(x), u32_to_unit(y))
     }
 }
 
-/// The shuffled sample index and the scramble key of the dimension pair at `dim`.
+/// The shuffled sample index and the scramble key of the dimension pair at `dim`, from the
+/// pixel key, its [`combine_mix`] and the bit-reversed sample index.
 #[inline(always)]
-fn sobol_index<U: U32s>(pixel_key: U, sample: U, dim: U) -> (U, U) {
-    let k = hash_combine_lanes(pixel_key, dim);
-    let index = laine_karras(sample.reverse_bits(), k).reverse_bits();
+fn sobol_index<U: U32s>(pixel_key: U, mix: U, sample_rev: U, dim: U) -> (U, U) {
+    let k = hash_combine_mixed(pixel_key, mix, dim);
+    let index = laine_karras(sample_rev, k).reverse_bits();
     (index, k)
 }
 
 /// First coordinate of the pair at `dim` (a scrambled van der Corput point):
 /// `owen_scramble(index.reverse_bits(), ..)`, whose two reversals cancel.
 #[inline(always)]
-fn sobol_x<U: U32s>(pixel_key: U, sample: U, dim: U) -> U {
-    let (index, k) = sobol_index(pixel_key, sample, dim);
+fn sobol_x<U: U32s>(pixel_key: U, mix: U, sample_rev: U, dim: U) -> U {
+    let (index, k) = sobol_index(pixel_key, mix, sample_rev, dim);
     laine_karras(index, hash_lanes(k.xor(U::splat(0x5bd1_e995)))).reverse_bits()
 }
 
@@ -238,8 +258,8 @@ fn sobol_x<U: U32s>(pixel_key: U, sample: U, dim: U) -> U {
 /// `owen_scramble` of `index.reverse_bits()` and of `sobol_dim1(index)`, with the reversals
 /// folded into the operands.
 #[inline(always)]
-fn sobol_pair<U: U32s>(pixel_key: U, sample: U, dim: U) -> (U, U) {
-    let (index, k) = sobol_index(pixel_key, sample, dim);
+fn sobol_pair<U: U32s>(pixel_key: U, mix: U, sample_rev: U, dim: U) -> (U, U) {
+    let (index, k) = sobol_index(pixel_key, mix, sample_rev, dim);
     let x = laine_karras(index, hash_lanes(k.xor(U::splat(0x5bd1_e995)))).reverse_bits();
     let ky = hash_lanes(k.xor(U::splat(0x27d4_eb2f)));
     let y = laine_karras(sobol_dim1_reversed(index), ky).reverse_bits();
@@ -247,24 +267,25 @@ fn sobol_pair<U: U32s>(pixel_key: U, sample: U, dim: U) -> (U, U) {
 }
 
 /// What [`Sampler::next_1d`] draws at dimension `dim`, as fixed point (see [`u32_to_unit`]),
-/// for one stream or several lanes of streams (their [`Sampler::state`]s) at once.
+/// for one stream or several lanes of streams (their [`Sampler::state`]s: base, mix,
+/// reversed sample index, dimension) at once.
 #[inline(always)]
-pub fn draw_1d<U: U32s>(kind: SamplerKind, key: U, pixel_key: U, sample: U, dim: U) -> U {
+pub fn draw_1d<U: U32s>(kind: SamplerKind, base: U, mix: U, sample_rev: U, dim: U) -> U {
     match kind {
-        SamplerKind::Independent => hash_combine_lanes(key, dim),
-        SamplerKind::Sobol => sobol_x(pixel_key, sample, dim),
+        SamplerKind::Independent => hash_combine_mixed(base, mix, dim),
+        SamplerKind::Sobol => sobol_x(base, mix, sample_rev, dim),
     }
 }
 
 /// What [`Sampler::next_2d`] draws at dimension `dim`, like [`draw_1d`].
 #[inline(always)]
-pub fn draw_2d<U: U32s>(kind: SamplerKind, key: U, pixel_key: U, sample: U, dim: U) -> (U, U) {
+pub fn draw_2d<U: U32s>(kind: SamplerKind, base: U, mix: U, sample_rev: U, dim: U) -> (U, U) {
     match kind {
         SamplerKind::Independent => (
-            hash_combine_lanes(key, dim),
-            hash_combine_lanes(key, dim.add(U::splat(1))),
+            hash_combine_mixed(base, mix, dim),
+            hash_combine_mixed(base, mix, dim.add(U::splat(1))),
         ),
-        SamplerKind::Sobol => sobol_pair(pixel_key, sample, dim),
+        SamplerKind::Sobol => sobol_pair(base, mix, sample_rev, dim),
     }
 }
 
@@ -289,6 +310,41 @@ mod tests {
             Sampler::new(7, 123, 5).next_1d(),
             Sampler::new(7, 123, 4).next_1d()
         );
+    }
+
+    /// Both streams draw what their definitions say, spelled out with the one-word functions
+    /// (and `hash_combine` written out), whatever the stream keeps precomputed.
+    #[test]
+    fn streams_follow_their_definitions() {
+        let hc = |s: u32, v: u32| {
+            hash_u32(
+                s ^ v
+                    .wrapping_add(0x9e37_79b9)
+                    .wrapping_add(s << 6)
+                    .wrapping_add(s >> 2),
+            )
+        };
+        for (seed, pixel, sample) in [(0u32, 0u32, 0u32), (9, 4321, 77), (3, 90_001, 255)] {
+            let pk = hc(hash_u32(seed), pixel);
+            let mut ind = Sampler::new(seed, pixel, sample);
+            let mut sob = Sampler::with_kind(SamplerKind::Sobol, seed, pixel, sample);
+            for dim in (0..24).step_by(3) {
+                let key = hc(pk, sample);
+                assert_eq!(ind.next_1d(), u32_to_unit(hc(key, dim)));
+                let v = ind.next_2d();
+                let want = (hc(key, dim + 1), hc(key, dim + 2));
+                assert_eq!((v.x, v.y), (u32_to_unit(want.0), u32_to_unit(want.1)));
+                let index_at = |d: u32| (owen_scramble(sample, hc(pk, d)), hc(pk, d));
+                let (index, k) = index_at(dim);
+                let x = owen_scramble(index.reverse_bits(), hash_u32(k ^ 0x5bd1_e995));
+                assert_eq!(sob.next_1d(), u32_to_unit(x));
+                let (index, k) = index_at(dim + 1);
+                let x = owen_scramble(index.reverse_bits(), hash_u32(k ^ 0x5bd1_e995));
+                let y = owen_scramble(sobol_dim1(index), hash_u32(k ^ 0x27d4_eb2f));
+                let v = sob.next_2d();
+                assert_eq!((v.x, v.y), (u32_to_unit(x), u32_to_unit(y)));
+            }
+        }
     }
 
     #[test]
@@ -333,7 +389,7 @@ mod tests {
                 })
                 .collect();
             let col = |c: usize| st.iter().map(|s| s[c]).collect::<Vec<u32>>();
-            let (key, pk, smp, dim) = (col(0), col(1), col(2), col(3));
+            let (base, mix, smp, dim) = (col(0), col(1), col(2), col(3));
             fn lanes<U: crate::math::simd::U32s>(kind: SamplerKind, c: [&[u32]; 4]) -> Vec<u32> {
                 let mut out = vec![0; 3 * c[0].len()];
                 for l in (0..c[0].len()).step_by(U::LANES) {
@@ -345,11 +401,11 @@ mod tests {
                 }
                 out
             }
-            let c = [&key[..], &pk, &smp, &dim];
+            let c = [&base[..], &mix, &smp, &dim];
             let want = lanes::<u32>(kind, c);
             for (i, s) in st.iter().enumerate() {
                 let mut smp = Sampler::with_kind(kind, 0, 0, 0);
-                (smp.key, smp.pixel_key, smp.sample, smp.dim) = (s[0], s[1], s[2], s[3]);
+                (smp.base, smp.mix, smp.sample_rev, smp.dim) = (s[0], s[1], s[2], s[3]);
                 assert_eq!(u32_to_unit(want[i]), smp.clone().next_1d());
                 let v = smp.next_2d();
                 assert_eq!(

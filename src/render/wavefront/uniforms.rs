@@ -95,10 +95,10 @@ fn draw_avx2(kind: SamplerKind, st: &[u32], raw: &mut [u32], lanes: usize, jitte
 #[inline(always)]
 fn draw<U: U32s>(kind: SamplerKind, st: &[u32], raw: &mut [u32], lanes: usize, jitter: bool) {
     for l in (0..lanes).step_by(U::LANES) {
-        let [key, pk, sample, dim] = [0, 1, 2, 3].map(|c| U::load(&st[c * lanes + l..]));
+        let [base, mix, sample_rev, dim] = [0, 1, 2, 3].map(|c| U::load(&st[c * lanes + l..]));
         let mut put = |c: usize, v: U| v.store(&mut raw[c * lanes + l..]);
         let (c0, d0) = if jitter {
-            let (x, y) = draw_2d(kind, key, pk, sample, dim);
+            let (x, y) = draw_2d(kind, base, mix, sample_rev, dim);
             put(0, x);
             put(1, y);
             (2, 2)
@@ -106,14 +106,14 @@ fn draw<U: U32s>(kind: SamplerKind, st: &[u32], raw: &mut [u32], lanes: usize, j
             (0, 0)
         };
         let at = |k: u32| dim.add(U::splat(d0 + k));
-        put(c0, draw_1d(kind, key, pk, sample, at(0)));
-        let (x, y) = draw_2d(kind, key, pk, sample, at(1));
+        put(c0, draw_1d(kind, base, mix, sample_rev, at(0)));
+        let (x, y) = draw_2d(kind, base, mix, sample_rev, at(1));
         put(c0 + 1, x);
         put(c0 + 2, y);
-        put(c0 + 3, draw_1d(kind, key, pk, sample, at(3)));
-        let (x, y) = draw_2d(kind, key, pk, sample, at(4));
+        put(c0 + 3, draw_1d(kind, base, mix, sample_rev, at(3)));
+        let (x, y) = draw_2d(kind, base, mix, sample_rev, at(4));
         put(c0 + 4, x);
         put(c0 + 5, y);
-        put(c0 + 6, draw_1d(kind, key, pk, sample, at(6)));
+        put(c0 + 6, draw_1d(kind, base, mix, sample_rev, at(6)));
     }
 }
