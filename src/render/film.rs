@@ -42,7 +42,9 @@ impl PixelAccum {
     #[inline]
     pub fn add(&mut self, r: &SampleRecord, with_x: bool) -> bool {
         let x = if with_x { r.x.to_array() } else { [0.0; NX] };
-        if !(r.beauty.is_finite() && r.miss_le.is_finite() && x.iter().all(|v| v.is_finite())) {
+        // Every value tested, without an early exit, so that the test vectorises.
+        let x_finite = x.iter().fold(true, |ok, v| ok & v.is_finite());
+        if !(r.beauty.is_finite() && r.miss_le.is_finite() && x_finite) {
             self.dropped += 1;
             return false;
         }

@@ -10,7 +10,7 @@ use crate::accel::{Hit, Ray};
 use crate::bsdf::{Bsdf, BsdfSample, Kernels, LobeProbabilities};
 use crate::math::Frame;
 use crate::render::lights::LightCtx;
-use crate::render::world::World;
+use crate::render::world::{World, mesh_uvs};
 use crate::scene::material::SurfacePoint;
 use glam::{Vec2, Vec3};
 
@@ -66,7 +66,7 @@ impl SurfaceHit {
             p,
             ng,
             ns,
-            uv: world.uvs(h.prim, b1, b2),
+            uv: mesh_uvs(mesh, idx, b1, b2),
             tangent,
             prim: h.prim,
             mesh: pr.mesh,

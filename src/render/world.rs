@@ -182,16 +182,7 @@ impl<'s> World<'s> {
     pub fn uvs(&self, prim: u32, b1: f32, b2: f32) -> [Vec2; 2] {
         let pr = self.prims[prim as usize];
         let mesh = &self.scene.meshes[pr.mesh as usize];
-        let idx = mesh.indices[pr.tri as usize];
-        let b0 = 1.0 - b1 - b2;
-        let interp = |uv: &Vec<Vec2>| {
-            if uv.is_empty() {
-                Vec2::ZERO
-            } else {
-                uv[idx[0] as usize] * b0 + uv[idx[1] as usize] * b1 + uv[idx[2] as usize] * b2
-            }
-        };
-        [interp(&mesh.uvs), interp(&mesh.uvs1)]
+        mesh_uvs(mesh, mesh.indices[pr.tri as usize], b1, b2)
     }
 
     /// The alpha test: does this candidate hit count? `MASK` compares with the cutoff;
@@ -285,4 +276,19 @@ impl World<'_> {
         }
         mat.emission_at(&self.scene.textures, &self.uvs(prim, b.x, b.y))
     }
+}
+
+/// Both UV sets of a mesh's triangle (its vertex indices `idx`) at barycentrics (b1, b2),
+/// zero where the mesh has none: [`World::uvs`] for a caller that has the triangle at hand.
+#[inline]
+pub fn mesh_uvs(mesh: &crate::scene::Mesh, idx: [u32; 3], b1: f32, b2: f32) -> [Vec2; 2] {
+    let b0 = 1.0 - b1 - b2;
+    let interp = |uv: &Vec<Vec2>| {
+        if uv.is_empty() {
+            Vec2::ZERO
+        } else {
+            uv[idx[0] as usize] * b0 + uv[idx[1] as usize] * b1 + uv[idx[2] as usize] * b2
+        }
+    };
+    [interp(&mesh.uvs), interp(&mesh.uvs1)]
 }
