@@ -419,7 +419,7 @@ impl LightSet {
             return 0.0;
         }
         if self.strategy == LightSampler::Power {
-            return self.power.as_ref().map_or(0.0, |d| d.pmf[l]);
+            return self.power.as_ref().map_or(0.0, |d| d.pmf(l));
         }
         if l >= self.n_finite {
             if !self.emitters[l].distant_reaches(ctx.n, ctx.transmits) {
