@@ -83,8 +83,14 @@ pub fn bilinear(width: u32, height: u32, texels: &[Vec3], u: f32, v: f32) -> Vec
     let fy = (v * height as f32 - 0.5).clamp(0.0, (h - 1) as f32);
     let (x0, y0) = (fx.floor(), fy.floor());
     let (tx, ty) = (fx - x0, fy - y0);
-    let x0 = (x0 as i64).rem_euclid(w);
-    let x1 = (x0 + 1) % w;
+    // Integer divisions were most of this lookup's cost: wrap only what lies outside.
+    let x0 = x0 as i64;
+    let x0 = if (0..w).contains(&x0) {
+        x0
+    } else {
+        x0.rem_euclid(w)
+    };
+    let x1 = if x0 + 1 == w { 0 } else { x0 + 1 };
     let y0 = y0 as i64;
     let y1 = (y0 + 1).min(h - 1);
     let at = |x: i64, y: i64| texels[(y * w + x) as usize];
