@@ -3,6 +3,7 @@
 
 use crate::bsdf::BsdfParams;
 use crate::scene::Texture;
+use crate::scene::texture::Footprint;
 use glam::{Vec2, Vec3, Vec4};
 
 /// A texture reference with its texture-coordinate set and `KHR_texture_transform`.
@@ -160,25 +161,33 @@ impl Material {
 
     /// Evaluate all parameters at texture coordinates `uv` (sets 0 and 1).
     pub fn eval(&self, textures: &[Texture], uv: &[Vec2; 2]) -> SurfacePoint {
+        let mut lk = Lookups {
+            textures,
+            uv,
+            last: None,
+        };
         let mut albedo = self.base_color.truncate();
-        if let Some(t) = self.lookup(textures, &self.base_color_tex, uv) {
+        if let Some(t) = lk.get(&self.base_color_tex) {
             albedo *= t.truncate();
         }
         let (mut r, mut m) = (self.roughness, self.metallic);
-        if let Some(t) = self.lookup(textures, &self.metallic_roughness_tex, uv) {
+        if let Some(t) = lk.get(&self.metallic_roughness_tex) {
             r *= t.y;
             m *= t.z;
         }
         let mut t = self.transmission;
-        if let Some(tx) = self.lookup(textures, &self.transmission_tex, uv) {
+        if let Some(tx) = lk.get(&self.transmission_tex) {
             t *= tx.x;
         }
         let mut ks = self.specular;
-        if let Some(tx) = self.lookup(textures, &self.specular_tex, uv) {
+        if let Some(tx) = lk.get(&self.specular_tex) {
             ks *= tx.w;
         }
-        let emission = self.emission_at(textures, uv);
-        let normal_ts = self.lookup(textures, &self.normal_tex, uv).map(|n| {
+        let emission = match lk.get(&self.emission_tex) {
+            Some(t) => self.emission * t.truncate(),
+            None => self.emission,
+        };
+        let normal_ts = lk.get(&self.normal_tex).map(|n| {
             let v = n.truncate() * 2.0 - Vec3::ONE;
             let v = Vec3::new(v.x * self.normal_scale, v.y * self.normal_scale, v.z);
             v.try_normalize().unwrap_or(Vec3::Z)
@@ -187,6 +196,164 @@ impl Material {
             params: BsdfParams::new(albedo, r, m, t, self.ior, ks),
             emission,
             normal_ts,
+        }
+    }
+}
+
+/// A material's lookups at one point: consecutive references with the same UVs into textures
+/// on the same grid share one footprint (the same texels and weights, so the same values).
+struct Lookups<'a> {
+    textures: &'a [Texture],
+    uv: &'a [Vec2; 2],
+    last: Option<(&'a TexRef, &'a Texture, Footprint)>,
+}
+
+impl<'a> Lookups<'a> {
+    #[inline]
+    fn get(&mut self, t: &'a Option<TexRef>) -> Option<Vec4> {
+        let r = t.as_ref()?;
+        let tex = &self.textures[r.texture as usize];
+        if let Some((lr, lt, f)) = self.last
+            && same_uv(lr, r)
+            && lt.same_grid(tex)
+        {
+            return Some(tex.sample_at(f));
+        }
+        let uv = self.uv[(r.texcoord as usize).min(1)];
+        let f = tex.footprint(r.transform_uv(uv));
+        self.last = Some((r, tex, f));
+        Some(tex.sample_at(f))
+    }
+}
+
+/// Same coordinate set and the same transform, bit for bit.
+#[inline]
+fn same_uv(a: &TexRef, b: &TexRef) -> bool {
+    a.texcoord.min(1) == b.texcoord.min(1)
+        && a.rotation.to_bits() == b.rotation.to_bits()
+        && a.offset.to_array().map(f32::to_bits) == b.offset.to_array().map(f32::to_bits)
+        && a.scale.to_array().map(f32::to_bits) == b.scale.to_array().map(f32::to_bits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::WrapMode;
+    use crate::scene::texture::{Filter, Table8, Texels};
+
+    fn tex(w: u32, h: u32, seed: u32, wrap: WrapMode, filter: Filter) -> Texture {
+        let b = |i: u32, k: u32| ((i.wrapping_mul(2654435761) ^ (seed * 97 + k * 31)) >> 7) as u8;
+        Texture {
+            name: format!("t{seed}"),
+            width: w,
+            height: h,
+            texels: Texels::Rgba8 {
+                data: (0..w * h)
+                    .map(|i| [b(i, 0), b(i, 1), b(i, 2), b(i, 3)])
+                    .collect(),
+                colour: if seed % 2 == 0 {
+                    Table8::SrgbDiv
+                } else {
+                    Table8::Div
+                },
+                alpha: Table8::Div,
+            },
+            wrap_s: wrap,
+            wrap_t: WrapMode::Repeat,
+            filter,
+        }
+    }
+
+    /// `eval` with shared footprints equals one independent lookup per texture, bit for bit.
+    #[test]
+    fn shared_footprints_give_the_independent_lookups() {
+        let textures = vec![
+            tex(16, 8, 0, WrapMode::Repeat, Filter::Bilinear),
+            tex(16, 8, 1, WrapMode::Repeat, Filter::Bilinear),
+            tex(16, 8, 2, WrapMode::Repeat, Filter::Bilinear),
+            tex(16, 8, 3, WrapMode::MirroredRepeat, Filter::Bilinear),
+            tex(8, 16, 4, WrapMode::Repeat, Filter::Bilinear),
+            tex(16, 8, 5, WrapMode::Repeat, Filter::Nearest),
+            Texture {
+                texels: Texels::F32((0..128).map(|i| Vec4::splat(i as f32 * 0.01)).collect()),
+                ..tex(16, 8, 6, WrapMode::Repeat, Filter::Bilinear)
+            },
+        ];
+        let mut shifted = TexRef::new(2);
+        shifted.offset = Vec2::new(0.25, 0.0);
+        let mut set1 = TexRef::new(1);
+        set1.texcoord = 1;
+        let cases: Vec<[u32; 6]> = vec![
+            [0, 1, 1, 2, 0, 1],
+            [0, 3, 4, 5, 6, 1],
+            [6, 1, 2, 0, 5, 5],
+            [4, 4, 0, 1, 6, 2],
+        ];
+        for c in &cases {
+            for variant in 0..3 {
+                let r = |i: usize| {
+                    let mut t = TexRef::new(c[i]);
+                    if variant == 1 && i == 2 {
+                        t = shifted.clone();
+                    }
+                    if variant == 2 && i == 1 {
+                        t = set1.clone();
+                    }
+                    Some(t)
+                };
+                let m = Material {
+                    base_color_tex: r(0),
+                    metallic_roughness_tex: r(1),
+                    transmission_tex: r(2),
+                    specular_tex: r(3),
+                    emission_tex: r(4),
+                    normal_tex: r(5),
+                    emission: Vec3::splat(2.0),
+                    transmission: 0.5,
+                    ..Material::default()
+                };
+                for k in 0..300 {
+                    let f = |x: u32| (x.wrapping_mul(747796405) >> 8) as f32 / (1 << 24) as f32;
+                    let uv = [
+                        Vec2::new(f(k * 4) * 3.0 - 1.0, f(k * 4 + 1) * 3.0 - 1.0),
+                        Vec2::new(f(k * 4 + 2), f(k * 4 + 3)),
+                    ];
+                    let got = m.eval(&textures, &uv);
+                    // The reference: each texture looked up on its own.
+                    let one = |t: &Option<TexRef>| m.lookup(&textures, t, &uv);
+                    let mut albedo = m.base_color.truncate();
+                    if let Some(t) = one(&m.base_color_tex) {
+                        albedo *= t.truncate();
+                    }
+                    let (mut ro, mut me) = (m.roughness, m.metallic);
+                    if let Some(t) = one(&m.metallic_roughness_tex) {
+                        ro *= t.y;
+                        me *= t.z;
+                    }
+                    let tr = m.transmission * one(&m.transmission_tex).unwrap().x;
+                    let ks = m.specular * one(&m.specular_tex).unwrap().w;
+                    let want = BsdfParams::new(albedo, ro, me, tr, m.ior, ks);
+                    let bits = |p: &BsdfParams| format!("{p:?}");
+                    assert_eq!(
+                        bits(&got.params),
+                        bits(&want),
+                        "case {c:?} variant {variant} uv {uv:?}"
+                    );
+                    let e = m.emission_at(&textures, &uv);
+                    assert_eq!(
+                        got.emission.to_array().map(f32::to_bits),
+                        e.to_array().map(f32::to_bits)
+                    );
+                    let n = one(&m.normal_tex).unwrap();
+                    let v = n.truncate() * 2.0 - Vec3::ONE;
+                    let v = Vec3::new(v.x * m.normal_scale, v.y * m.normal_scale, v.z);
+                    let want_n = v.try_normalize().unwrap_or(Vec3::Z);
+                    assert_eq!(
+                        got.normal_ts.unwrap().to_array().map(f32::to_bits),
+                        want_n.to_array().map(f32::to_bits)
+                    );
+                }
+            }
         }
     }
 }

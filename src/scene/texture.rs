@@ -81,39 +81,85 @@ impl Texture {
     }
 
     /// Filtered lookup at texture coordinates `uv` (texel centres at half-integers).
+    #[inline]
     pub fn sample(&self, uv: Vec2) -> Vec4 {
-        match &self.texels {
-            Texels::F32(v) => self.filtered(uv, |i| v[i]),
-            Texels::Rgba8 {
-                data,
-                colour,
-                alpha,
-            } => {
-                let (c, a) = (colour.get(), alpha.get());
-                self.filtered(uv, |i| super::texels::decode8(data[i], c, a))
-            }
-        }
+        self.sample_at(self.footprint(uv))
     }
 
-    /// The filter and wrap modes over texel `i` (row-major index) as `texel` gives it.
-    #[inline(always)]
-    fn filtered(&self, uv: Vec2, texel: impl Fn(usize) -> Vec4) -> Vec4 {
+    /// Same size, wrap modes and filter: every `uv` selects the same texels and weights.
+    #[inline]
+    pub fn same_grid(&self, o: &Texture) -> bool {
+        (
+            self.width,
+            self.height,
+            self.wrap_s,
+            self.wrap_t,
+            self.filter,
+        ) == (o.width, o.height, o.wrap_s, o.wrap_t, o.filter)
+    }
+
+    /// The texels and weights the filter and wrap modes select at `uv`.
+    #[inline]
+    pub fn footprint(&self, uv: Vec2) -> Footprint {
         if !uv.is_finite() || uv.abs().max_element() > 1e6 {
-            return texel(0);
+            return Footprint::Texel(0);
         }
         let w = self.width as usize;
         match self.filter {
             Filter::Nearest => {
                 let (x, _, _) = axis(uv.x * self.width as f32, self.width, self.wrap_s);
                 let (y, _, _) = axis(uv.y * self.height as f32, self.height, self.wrap_t);
-                texel(y * w + x)
+                Footprint::Texel(y * w + x)
             }
             Filter::Bilinear => {
                 let (x0, x1, fx) = axis(uv.x * self.width as f32 - 0.5, self.width, self.wrap_s);
                 let (y0, y1, fy) = axis(uv.y * self.height as f32 - 0.5, self.height, self.wrap_t);
                 let (r0, r1) = (y0 * w, y1 * w);
-                let a = texel(r0 + x0).lerp(texel(r0 + x1), fx);
-                let b = texel(r1 + x0).lerp(texel(r1 + x1), fx);
+                Footprint::Bilinear {
+                    i: [r0 + x0, r0 + x1, r1 + x0, r1 + x1],
+                    fx,
+                    fy,
+                }
+            }
+        }
+    }
+
+    /// The lookup at a footprint of this texture or of one on the same grid.
+    #[inline]
+    pub fn sample_at(&self, f: Footprint) -> Vec4 {
+        match &self.texels {
+            Texels::F32(v) => f.read(|i| v[i]),
+            Texels::Rgba8 {
+                data,
+                colour,
+                alpha,
+            } => {
+                let (c, a) = (colour.get(), alpha.get());
+                f.read(|i| super::texels::decode8(data[i], c, a))
+            }
+        }
+    }
+}
+
+/// Where a lookup reads: the texels (row-major indices) and weights one `uv` selects.
+/// Textures on the same grid ([`Texture::same_grid`]) select the same ones, so a material
+/// whose textures share their UVs computes it once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Footprint {
+    /// One texel: the nearest filter, or a coordinate that is not finite or too far out.
+    Texel(usize),
+    /// Texels (x0, y0), (x1, y0), (x0, y1), (x1, y1), blended by `fx` along x, then `fy`.
+    Bilinear { i: [usize; 4], fx: f32, fy: f32 },
+}
+
+impl Footprint {
+    #[inline(always)]
+    fn read(self, texel: impl Fn(usize) -> Vec4) -> Vec4 {
+        match self {
+            Footprint::Texel(i) => texel(i),
+            Footprint::Bilinear { i, fx, fy } => {
+                let a = texel(i[0]).lerp(texel(i[1]), fx);
+                let b = texel(i[2]).lerp(texel(i[3]), fx);
                 a.lerp(b, fy)
             }
         }
