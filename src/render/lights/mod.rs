@@ -43,6 +43,7 @@
 
 mod bounds;
 mod bounds4;
+mod build;
 mod emitter;
 mod envmap;
 mod tree;

@@ -1,55 +1,62 @@
-//! The light hierarchy: a binary BVH over the finite lights (one light per leaf), built with
-//! the surface-area-orientation heuristic of Conty Estevez & Kulla 2018, and sampled by
-//! walking from the root, choosing each child in proportion to its importance at the
-//! receiving point ([`NodeBounds::importance`]).
+//! The light hierarchy: a four-wide BVH over the finite lights (one light per leaf), sampled
+//! by walking from the root, choosing at each node one of its (two to four) children in
+//! proportion to their importances at the receiving point ([`Bounds4::importance`], the four
+//! in one SIMD pass). It is built as a binary BVH with the surface-area-orientation heuristic
+//! of Conty Estevez & Kulla 2018 and then collapsed: a node's children are its binary node's
+//! children, each replaced by its own two children where it has them. The walk then visits
+//! half as many levels as the binary tree's, and each visit evaluates four clusters side by
+//! side from one contiguous block (`bounds4.rs`).
 //!
-//! Sampling and [`LightTree::pmf`] make the same floating-point operations in the same
-//! order, so the probability MIS uses for a light found by a BSDF-sampled ray is the very
-//! number light sampling would have produced. Where both children of a node have importance
-//! zero (possible below a node whose looser bounds gave it some), the walk goes on uniformly,
-//! so the probabilities over all lights always sum to one. A node whose two children have
-//! the same bounds but for their power (the two triangles of an axis-aligned quad share a
-//! box and a normal) splits in the ratio of their powers, which is what the importances
-//! would give wherever they are not both zero, without evaluating them.
-//! Each interior node holds its two children's bounds side by side (`bounds4.rs`), so one
-//! SIMD pass over one contiguous block gives both importances; a tree of one light has no
-//! node and no walk. Allocation-free after the build; the depth is at most [`MAX_DEPTH`], so
-//! a light's path from the root fits one `u64`.
+//! Sampling and [`LightTree::pmf`] compute each node's child probabilities with the same
+//! function and multiply them in the same order, so the probability MIS uses for a light
+//! found by a BSDF-sampled ray is the very number light sampling would have produced. Where
+//! all children of a node have importance zero (possible below a node whose looser bounds
+//! gave it some), the walk goes on uniformly, so the probabilities over all lights always
+//! sum to one. A node whose children all have the same bounds but for their power (the two
+//! triangles of an axis-aligned quad share a box and a normal) splits in the ratio of their
+//! powers, which is what the importances would give wherever they are not all zero, without
+//! evaluating them. A tree of one light has no node and no walk. Allocation-free after the
+//! build; the binary depth is at most [`MAX_DEPTH`], so the collapsed tree has at most 32
+//! levels and a light's path from the root (two bits a level) fits one `u64`.
 
 use super::LightCtx;
 use super::bounds::{LightBounds, NodeBounds};
 use super::bounds4::Bounds4;
+use super::build::{BinNode, MAX_DEPTH, build_binary};
+use glam::{BVec4A, Vec4};
 
-/// Deepest leaf: the build falls back to median splits from depth [`SAH_DEPTH`], which ends
-/// any input of at most 2^31 lights by this depth.
-pub const MAX_DEPTH: usize = 63;
-const SAH_DEPTH: usize = 32;
-const BUCKETS: usize = 12;
+/// Deepest level of the collapsed tree (a leaf at binary depth 63 sits at level 32).
+const MAX_LEVEL: usize = MAX_DEPTH.div_ceil(2);
 
 /// A child reference: a node's index, or `LEAF | light`.
 const LEAF: u32 = 1 << 31;
 
-/// An interior node: its two children's bounds side by side, so one SIMD pass gives both
-/// importances ([`Bounds4::importance`], lanes 0 and 1) from one contiguous block.
+/// An interior node: its children's bounds side by side (lane k = child k).
 #[derive(Clone, Copy, Debug)]
 struct Node {
     children: Bounds4,
+    /// The lanes that hold a child.
+    valid: BVec4A,
+    /// Where all children have the same spatial and directional bounds (the two triangles
+    /// of an axis-aligned quad, say): their probabilities, the same at every point because
+    /// importance is proportional to power there. Lane 0 negative otherwise.
+    fixed: Vec4,
+    /// The probabilities where no child has any importance: 1/n in the n lanes that hold
+    /// a child.
+    uniform: Vec4,
     /// The children: node index, or `LEAF | light`.
-    child: [u32; 2],
-    /// Where the two children have the same spatial and directional bounds (the two
-    /// triangles of an axis-aligned quad, say): the first child's probability, the same at
-    /// every point because importance is proportional to power there. Negative otherwise.
-    fixed_first: f32,
+    child: [u32; 4],
+    len: u32,
 }
 
 #[derive(Clone, Debug, Default)]
 pub struct LightTree {
     /// Interior nodes, the root first.
     nodes: Vec<Node>,
-    /// The root: node 0, or `LEAF | 0` for a tree of one light (no walk at all); `None`
-    /// without lights.
+    /// The root: node 0, or `LEAF | 0` for a tree of one light; `None` without lights.
     root: Option<u32>,
-    /// Per light: its path from the root, bit k set = second child at depth k.
+    /// Per light: its path from the root, two bits a level (bits 2k..2k+1 = the child
+    /// taken at level k).
     trail: Vec<u64>,
 }
 
@@ -57,65 +64,80 @@ impl LightTree {
     /// A tree over `lights` (index = light number). Lights with `phi <= 0` must not be given.
     pub fn build(lights: &[LightBounds]) -> Self {
         let mut tree = LightTree {
-            nodes: Vec::with_capacity(lights.len()),
+            nodes: Vec::new(),
             root: None,
             trail: vec![0; lights.len()],
         };
         if !lights.is_empty() {
             let mut items: Vec<u32> = (0..lights.len() as u32).collect();
-            tree.root = Some(tree.build_node(lights, &mut items, 0, 0).0);
+            let mut arena = Vec::with_capacity(2 * lights.len());
+            let root = build_binary(&mut arena, lights, &mut items, 0);
+            tree.root = Some(tree.collapse(&arena, root, 0, 0));
         }
         tree
     }
 
-    /// Build the subtree over `items`: its reference and its bounds.
-    fn build_node(
-        &mut self,
-        lights: &[LightBounds],
-        items: &mut [u32],
-        depth: usize,
-        trail: u64,
-    ) -> (u32, NodeBounds) {
-        let bounds = items
-            .iter()
-            .skip(1)
-            .fold(lights[items[0] as usize], |b, &i| {
-                b.union(&lights[i as usize])
-            });
-        if items.len() == 1 {
-            self.trail[items[0] as usize] = trail;
-            return (LEAF | items[0], bounds.compact());
+    /// The four-wide subtree of binary node `b` at `level`, reached along `trail`.
+    fn collapse(&mut self, arena: &[BinNode], b: usize, level: usize, trail: u64) -> u32 {
+        let Some(kids) = arena[b].kids else {
+            self.trail[arena[b].light as usize] = trail;
+            return LEAF | arena[b].light;
+        };
+        let mut children = Vec::with_capacity(4);
+        for k in kids {
+            match arena[k].kids {
+                Some(grand) => children.extend(grand),
+                None => children.push(k),
+            }
         }
+        let bounds: Vec<NodeBounds> = children.iter().map(|&c| arena[c].bounds).collect();
+        let n = children.len();
+        let lanes = |f: &dyn Fn(usize) -> f32| {
+            let mut a = [0.0f32; 4];
+            for (k, v) in a.iter_mut().enumerate().take(n) {
+                *v = f(k);
+            }
+            Vec4::from_array(a)
+        };
+        let phi_sum = bounds.iter().fold(0.0f32, |s, b| s + b.phi);
+        let fixed = if bounds.iter().all(|b| b.same_shape(&bounds[0])) {
+            lanes(&|k| bounds[k].phi / phi_sum)
+        } else {
+            Vec4::splat(-1.0)
+        };
         let at = self.nodes.len();
         self.nodes.push(Node {
-            children: Bounds4::new(&[]),
-            child: [0; 2],
-            fixed_first: -1.0,
+            children: Bounds4::new(&bounds),
+            valid: BVec4A::new(n > 0, n > 1, n > 2, n > 3),
+            fixed,
+            uniform: lanes(&|_| 1.0 / n as f32),
+            child: [0; 4],
+            len: n as u32,
         });
-        let mid = split(lights, items, &bounds, depth);
-        let (a, b) = items.split_at_mut(mid);
-        let (ra, ba) = self.build_node(lights, a, depth + 1, trail);
-        let (rb, bb) = self.build_node(lights, b, depth + 1, trail | (1u64 << depth));
-        let node = &mut self.nodes[at];
-        node.children = Bounds4::new(&[ba, bb]);
-        node.child = [ra, rb];
-        if ba.same_shape(&bb) {
-            node.fixed_first = ba.phi / (ba.phi + bb.phi);
+        for (k, &c) in children.iter().enumerate() {
+            let r = self.collapse(arena, c, level + 1, trail | (k as u64) << (2 * level));
+            self.nodes[at].child[k] = r;
         }
-        (at as u32, bounds.compact())
+        at as u32
     }
 
-    /// Probability of the first child of `node` at `ctx`.
+    /// The probabilities of the children of `node` at `ctx` (0 in lanes without a child).
     #[inline]
-    fn first_child_prob(node: &Node, ctx: &LightCtx) -> f32 {
-        let fixed = node.fixed_first;
-        if fixed >= 0.0 {
-            return fixed;
+    fn child_probs(node: &Node, ctx: &LightCtx) -> [f32; 4] {
+        if node.fixed.x >= 0.0 {
+            return node.fixed.to_array();
         }
-        let imp = node.children.importance(ctx);
-        let (a, b) = (imp.x, imp.y);
-        let sum = a + b;
-        if sum > 0.0 { a / sum } else { 0.5 }
+        let imp = Vec4::select(node.valid, node.children.importance(ctx), Vec4::ZERO);
+        let sum = imp.x + imp.y + imp.z + imp.w;
+        if sum > 0.0 && sum.is_finite() {
+            (imp / sum).to_array()
+        } else if sum > 0.0 {
+            // Importances near f32::MAX: uniformly among the children that have it.
+            let big = Vec4::select(imp.cmpge(Vec4::MAX), Vec4::ONE, Vec4::ZERO);
+            (big / (big.x + big.y + big.z + big.w)).to_array()
+        } else {
+            node.uniform.to_array()
+        }
     }
 
     /// Choose a light for the receiver `ctx` with the uniform number `u`: (light, probability).
@@ -125,16 +147,25 @@ impl LightTree {
         let mut pmf = 1.0f32;
         while at & LEAF == 0 {
             let node = &self.nodes[at as usize];
-            let p = Self::first_child_prob(node, ctx);
-            if u < p {
-                pmf *= p;
-                u = (u / p).min(ONE_MINUS_EPS);
-                at = node.child[0];
-            } else {
-                pmf *= 1.0 - p;
-                u = ((u - p) / (1.0 - p)).clamp(0.0, ONE_MINUS_EPS);
-                at = node.child[1];
+            let p = Self::child_probs(node, ctx);
+            // The first child whose share of [0, 1) holds u (the last with a share where
+            // rounding leaves u beyond them all).
+            let mut chosen = None;
+            let mut lo = 0.0f32;
+            for (k, &pk) in p.iter().enumerate().take(node.len as usize) {
+                if pk > 0.0 {
+                    chosen = Some((k, lo));
+                    let hi = lo + pk;
+                    if u < hi {
+                        break;
+                    }
+                    lo = hi;
+                }
             }
+            let (k, lo) = chosen?;
+            pmf *= p[k];
+            u = ((u - lo) / p[k]).clamp(0.0, ONE_MINUS_EPS);
+            at = node.child[k];
         }
         Some((at & !LEAF, pmf))
     }
@@ -146,125 +177,21 @@ impl LightTree {
             return 0.0;
         };
         let mut pmf = 1.0f32;
-        for depth in 0..=MAX_DEPTH {
+        for level in 0..=MAX_LEVEL {
             if at & LEAF != 0 {
                 debug_assert_eq!(at & !LEAF, light);
                 return pmf;
             }
             let node = &self.nodes[at as usize];
-            let p = Self::first_child_prob(node, ctx);
-            if trail >> depth & 1 == 0 {
-                pmf *= p;
-                at = node.child[0];
-            } else {
-                pmf *= 1.0 - p;
-                at = node.child[1];
-            }
+            let k = (trail >> (2 * level) & 3) as usize;
+            pmf *= Self::child_probs(node, ctx)[k];
+            at = node.child[k];
         }
         0.0
     }
 }
 
 const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
-
-/// Reorder `items` into two non-empty halves and return the size of the first: the bucket
-/// split of least surface-area-orientation cost, or a median split on the widest axis deep
-/// down (or when the centroids coincide).
-fn split(lights: &[LightBounds], items: &mut [u32], bounds: &LightBounds, depth: usize) -> usize {
-    let c = |i: u32| lights[i as usize].centroid();
-    let (mut clo, mut chi) = (c(items[0]), c(items[0]));
-    for &i in items.iter() {
-        clo = clo.min(c(i));
-        chi = chi.max(c(i));
-    }
-    let ext = chi - clo;
-    let widest = if ext.x >= ext.y && ext.x >= ext.z {
-        0
-    } else if ext.y >= ext.z {
-        1
-    } else {
-        2
-    };
-    let median = |items: &mut [u32]| {
-        let mid = items.len() / 2;
-        items.select_nth_unstable_by(mid, |&a, &b| {
-            c(a)[widest].total_cmp(&c(b)[widest]).then(a.cmp(&b))
-        });
-        mid
-    };
-    if depth >= SAH_DEPTH || !(ext.max_element() > 0.0) {
-        return median(items);
-    }
-    // Boxes are padded by a little of the node's extent, so that clusters of point lights
-    // (boxes of area zero) still prefer compact groups.
-    let pad = 0.01 * ext.max_element();
-    let diag = (bounds.hi - bounds.lo).max(glam::Vec3::splat(1e-30));
-    let mut best = (f32::INFINITY, 0usize, 0usize);
-    for axis in 0..3 {
-        if !(ext[axis] > 0.0) {
-            continue;
-        }
-        let bucket = |i: u32| {
-            let t = (c(i)[axis] - clo[axis]) / ext[axis];
-            ((t * BUCKETS as f32) as usize).min(BUCKETS - 1)
-        };
-        let mut acc: [Option<LightBounds>; BUCKETS] = [None; BUCKETS];
-        for &i in items.iter() {
-            let b = &mut acc[bucket(i)];
-            let l = &lights[i as usize];
-            *b = Some(b.map_or(*l, |x| x.union(l)));
-        }
-        let merge = |x: Option<LightBounds>, y: &Option<LightBounds>| match (x, y) {
-            (Some(a), Some(b)) => Some(a.union(b)),
-            (a, b) => a.or(*b),
-        };
-        // Kr: elongated nodes prefer splits across their long side.
-        let kr = diag.max_element() / diag[axis].max(1e-30 * diag.max_element());
-        let cost = |b: &Option<LightBounds>| {
-            b.map_or(0.0, |b| {
-                let e = b.hi - b.lo + glam::Vec3::splat(pad);
-                let area = 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x);
-                b.phi * b.orientation_measure() * area
-            })
-        };
-        // Costs of every split from a sweep in each direction.
-        let mut right_cost = [0.0f32; BUCKETS];
-        let mut acc_r: Option<LightBounds> = None;
-        for s in (1..BUCKETS).rev() {
-            acc_r = merge(acc_r, &acc[s]);
-            right_cost[s] = if acc_r.is_some() {
-                cost(&acc_r)
-            } else {
-                f32::NAN
-            };
-        }
-        let mut acc_l: Option<LightBounds> = None;
-        for s in 1..BUCKETS {
-            acc_l = merge(acc_l, &acc[s - 1]);
-            if acc_l.is_none() || right_cost[s].is_nan() {
-                continue;
-            }
-            let total = kr * (cost(&acc_l) + right_cost[s]);
-            if total < best.0 {
-                best = (total, axis, s);
-            }
-        }
-    }
-    if !best.0.is_finite() {
-        return median(items);
-    }
-    let (_, axis, s) = best;
-    let in_first = |i: u32| {
-        let t = (c(i)[axis] - clo[axis]) / ext[axis];
-        (((t * BUCKETS as f32) as usize).min(BUCKETS - 1)) < s
-    };
-    // Stable partition (deterministic and independent of the input's sort algorithm).
-    let (mut a, mut b): (Vec<u32>, Vec<u32>) = items.iter().partition(|&&i| in_first(i));
-    let n = a.len();
-    a.append(&mut b);
-    items.copy_from_slice(&a);
-    n
-}
 
 #[cfg(test)]
 mod tests {
@@ -352,5 +279,123 @@ mod tests {
         for l in [0u32, 500, 999] {
             assert!((tree.pmf(&ctx, l) - 1e-3).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn sampling_follows_pmf_where_some_lights_cannot_reach() {
+        // Emitters facing up and down on three levels, narrow and wide emission, some
+        // two-sided: at each receiver some clusters have no importance.
+        let lights: Vec<LightBounds> = (0..29)
+            .map(|i| {
+                let f = i as f32;
+                let p = Vec3::new(
+                    (f * 0.71).sin() * 2.0,
+                    (i % 3) as f32 - 1.0,
+                    (f * 0.3).cos(),
+                );
+                LightBounds {
+                    lo: p - 0.05,
+                    hi: p + 0.05,
+                    axis: if i % 2 == 0 { Vec3::Y } else { -Vec3::Y },
+                    theta_o: 0.0,
+                    theta_e: if i % 4 == 1 {
+                        0.3
+                    } else {
+                        0.5 * std::f32::consts::PI
+                    },
+                    phi: 1.0 + (i % 7) as f32,
+                    two_sided: i % 5 == 0,
+                }
+            })
+            .collect();
+        let tree = LightTree::build(&lights);
+        for ctx in [
+            LightCtx {
+                p: Vec3::new(0.2, -0.5, 0.1),
+                n: Vec3::Y,
+                transmits: false,
+            },
+            LightCtx {
+                p: Vec3::new(-1.0, 0.5, 0.7),
+                n: Vec3::new(0.3, -1.0, 0.2).normalize(),
+                transmits: true,
+            },
+        ] {
+            let pmf: Vec<f32> = (0..lights.len() as u32)
+                .map(|l| tree.pmf(&ctx, l))
+                .collect();
+            let sum: f32 = pmf.iter().sum();
+            assert!((sum - 1.0).abs() < 1e-5, "{sum}");
+            assert!(pmf.iter().filter(|&&p| p > 0.0).count() > 5, "{pmf:?}");
+            // Stratified numbers: each light takes its share of [0, 1), to the rounding.
+            const N: usize = 100_000;
+            let mut count = vec![0usize; lights.len()];
+            for k in 0..N {
+                let u = (k as f32 + 0.5) / N as f32;
+                let (l, p) = tree.sample(&ctx, u).unwrap();
+                assert_eq!(p.to_bits(), pmf[l as usize].to_bits(), "light {l}");
+                count[l as usize] += 1;
+            }
+            for (l, &c) in count.iter().enumerate() {
+                let f = c as f32 / N as f32;
+                assert!(
+                    (f - pmf[l]).abs() <= 2.0 / N as f32 + 1e-5,
+                    "light {l}: frequency {f}, pmf {}",
+                    pmf[l]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn one_light_needs_no_walk() {
+        let tree = LightTree::build(&[point(Vec3::ONE, 2.0)]);
+        assert!(tree.nodes.is_empty());
+        let ctx = LightCtx {
+            p: Vec3::ZERO,
+            n: Vec3::Y,
+            transmits: false,
+        };
+        assert_eq!(tree.sample(&ctx, 0.7), Some((0, 1.0)));
+        assert_eq!(tree.pmf(&ctx, 0), 1.0);
+        assert_eq!(tree.pmf(&ctx, 1), 0.0);
+    }
+
+    #[test]
+    fn collapsed_tree_is_half_as_deep() {
+        let lights: Vec<LightBounds> = (0..300)
+            .map(|i| {
+                let f = i as f32;
+                point(
+                    Vec3::new(f, (f * 0.7).sin(), (f * 1.3).cos()),
+                    1.0 + (i % 3) as f32,
+                )
+            })
+            .collect();
+        // The binary build's depth.
+        let mut arena = Vec::new();
+        let mut items: Vec<u32> = (0..lights.len() as u32).collect();
+        let root = build_binary(&mut arena, &lights, &mut items, 0);
+        fn depth(arena: &[BinNode], b: usize) -> usize {
+            arena[b]
+                .kids
+                .map_or(0, |[x, y]| 1 + depth(arena, x).max(depth(arena, y)))
+        }
+        let binary = depth(&arena, root);
+        let tree = LightTree::build(&lights);
+        let mut deepest = 0;
+        for l in 0..lights.len() {
+            let mut at = tree.root.unwrap();
+            let mut levels = 0;
+            while at & LEAF == 0 {
+                let k = (tree.trail[l] >> (2 * levels) & 3) as usize;
+                at = tree.nodes[at as usize].child[k];
+                levels += 1;
+            }
+            assert_eq!(at & !LEAF, l as u32);
+            deepest = deepest.max(levels);
+        }
+        assert!(binary >= 9, "{binary}");
+        assert_eq!(deepest, binary.div_ceil(2), "binary depth {binary}");
     }
 }
