@@ -213,7 +213,7 @@ pub fn radiance(
 /// The first-hit buffers of a camera ray that hit `hit` (before any light arrives): the
 /// geometry, the material's parameters and its emission.
 pub fn first_hit_x(sh: &Shading, hit: &SurfaceHit, ray: &Ray, to_camera: &glam::Mat3) -> XSample {
-    let p = &sh.point.params;
+    let p = &sh.bsdf.params;
     XSample {
         n_cam: *to_camera * sh.frame.n,
         n_world: sh.frame.n,
@@ -252,8 +252,9 @@ pub fn camera_sample(
         return SampleRecord::miss(world.lights.escaped_radiance(ray.dir));
     };
     let wo = -ray.dir;
-    let mut sh = Shading::new(world, &hit, wo);
-    let p = sh.point.params;
+    let floor = if want_x { s.lobe_floor } else { 0.0 };
+    let sh = Shading::with_lobe_floor(world, &hit, wo, floor);
+    let p = sh.bsdf.params;
     if s.camera_skips_transparent && p.transparency > 0.0 {
         let behind = Ray::new(
             offset_origin(hit.p, hit.ng, ray.dir),
@@ -264,9 +265,6 @@ pub fn camera_sample(
         return SampleRecord::miss(beauty);
     }
     let mut x = first_hit_x(&sh, &hit, &ray, to_camera);
-    if want_x {
-        sh.set_lobe_floor(s.lobe_floor);
-    }
     // With max depth 1 the camera still sees through panes (a crossing is not a bounce).
     let at_limit = s.max_depth <= 1;
     if !sh.absorbing && !(at_limit && !sh.can_cross()) {

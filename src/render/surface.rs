@@ -11,7 +11,6 @@ use crate::bsdf::{Bsdf, BsdfSample, Kernels, LobeProbabilities};
 use crate::math::Frame;
 use crate::render::lights::LightCtx;
 use crate::render::world::{World, mesh_uvs};
-use crate::scene::material::SurfacePoint;
 use glam::{Vec2, Vec3};
 
 /// Geometry at a hit, before the material is looked at.
@@ -106,8 +105,9 @@ pub struct Shading {
     pub ng: Vec3,
     /// Shading frame, its normal flipped to the viewer's geometric side.
     pub frame: Frame,
-    /// The BSDF; change its lobe floor only through [`Shading::set_lobe_floor`], which keeps
-    /// the selection probabilities in step.
+    /// The BSDF (the material's evaluated parameters are `bsdf.params`); its lobe floor is
+    /// set when the point is shaded ([`Shading::with_lobe_floor`]), so that the selection
+    /// probabilities below agree with it.
     pub bsdf: Bsdf,
     /// Direction toward the viewer (world), and in the shading frame.
     pub wo: Vec3,
@@ -115,7 +115,6 @@ pub struct Shading {
     /// The BSDF's lobe-selection probabilities for `wo_local`, computed once per vertex for
     /// the BSDF sample and every light sample's density.
     probs: LobeProbabilities,
-    pub point: SurfacePoint,
     /// Emitted radiance toward the viewer (front face only unless two-sided).
     pub le: Vec3,
     /// A back face of a one-sided material: black, no scattering, no emission.
@@ -124,7 +123,14 @@ pub struct Shading {
 
 impl Shading {
     /// Evaluate the material at `hit` seen from direction `wo` (unit, toward the viewer).
+    #[inline]
     pub fn new(world: &World, hit: &SurfaceHit, wo: Vec3) -> Self {
+        Self::with_lobe_floor(world, hit, wo, 0.0)
+    }
+
+    /// [`Shading::new`] with a floor on the BSDF's lobe-selection probabilities
+    /// ([`Bsdf::with_lobe_floor`]; 0 = none), e.g. at the camera ray's first hit.
+    pub fn with_lobe_floor(world: &World, hit: &SurfaceHit, wo: Vec3, floor: f32) -> Self {
         let mat = &world.scene.materials[hit.material as usize];
         // Untextured materials were evaluated once, when the world was built.
         let (point, bsdf) = match world.constant_material(hit.material) {
@@ -134,6 +140,7 @@ impl Shading {
                 (p, Bsdf::new(&p.params))
             }
         };
+        let bsdf = bsdf.with_lobe_floor(floor);
         let ng = if wo.dot(hit.ng) >= 0.0 {
             hit.ng
         } else {
@@ -180,7 +187,6 @@ impl Shading {
             wo,
             wo_local,
             probs: bsdf.lobe_probabilities(wo_local),
-            point,
             le,
             absorbing,
         }
@@ -191,13 +197,6 @@ impl Shading {
     fn consistent(&self, wi: Vec3, wi_local: Vec3) -> bool {
         let geo = wi.dot(self.ng);
         (geo > 0.0 && wi_local.z > 0.0) || (geo < 0.0 && wi_local.z < 0.0)
-    }
-
-    /// Give the BSDF a lobe floor ([`Bsdf::with_lobe_floor`]), selection probabilities
-    /// included.
-    pub fn set_lobe_floor(&mut self, floor: f32) {
-        self.bsdf = self.bsdf.with_lobe_floor(floor);
-        self.probs = self.bsdf.lobe_probabilities(self.wo_local);
     }
 
     /// Lobe kernels toward the world direction `wi` (zero where the policy says so).

@@ -62,8 +62,9 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
             continue;
         };
         let wo = -ray.dir;
-        let mut sh = Shading::new(world, &hit, wo);
-        let p = sh.point.params;
+        let floor = if set.want_x { ps.lobe_floor } else { 0.0 };
+        let sh = Shading::with_lobe_floor(world, &hit, wo, floor);
+        let p = sh.bsdf.params;
         let behind = || {
             Ray::new(
                 offset_origin(hit.p, hit.ng, ray.dir),
@@ -94,9 +95,6 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
             weights: Some(*sh.bsdf.lobe_weights()),
             ..Cam::default()
         };
-        if set.want_x {
-            sh.set_lobe_floor(ps.lobe_floor);
-        }
         // With max depth 1 the camera still sees through panes (a crossing is not a bounce).
         let at_limit = ps.max_depth <= 1;
         if !sh.absorbing && !(at_limit && !sh.can_cross()) {
