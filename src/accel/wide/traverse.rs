@@ -58,6 +58,41 @@ fn boxes<S: F32x8>(node: &super::Node, r: &RayData<S>, tmax: f32) -> (u32, S) {
     (S::bits(tn.le(tf.mul(S::splat(FAR_SCALE)))), tn)
 }
 
+/// Ask for the cache lines of what a pushed child reference points at (an inner node's
+/// boxes, a leaf's first packet), so the misses of the siblings overlap instead of coming
+/// one after another when they are popped. No effect on results.
+#[inline(always)]
+fn prefetch(bvh: &WideBvh, child: u32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let (ptr, bytes) = if child & LEAF != 0 {
+            let first = ((child & !LEAF) >> 3) as usize;
+            match bvh.packets.get(first) {
+                Some(p) => (
+                    p as *const Packet as *const i8,
+                    std::mem::size_of::<Packet>(),
+                ),
+                None => return,
+            }
+        } else {
+            match bvh.nodes.get(child as usize) {
+                Some(n) => (
+                    n as *const super::Node as *const i8,
+                    std::mem::size_of::<super::Node>(),
+                ),
+                None => return,
+            }
+        };
+        for off in (0..bytes).step_by(64) {
+            // SAFETY: a prefetch never faults, and the address lies inside the element.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(ptr.add(off)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (bvh, child);
+}
+
 #[inline(always)]
 fn packets(bvh: &WideBvh, leaf: u32) -> &[Packet] {
     let first = ((leaf & !LEAF) >> 3) as usize;
@@ -128,6 +163,7 @@ pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
             mask &= mask - 1;
             let e = (node.child[lane], tn[lane]);
             debug_assert!(e.0 != EMPTY);
+            prefetch(bvh, e.0);
             let mut i = sp;
             // SAFETY: base <= i - 1 < sp.
             while i > base && unsafe { stack[i - 1].assume_init().1 } < e.1 {
@@ -174,6 +210,7 @@ pub fn any<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
         while mask != 0 {
             let lane = mask.trailing_zeros() as usize;
             mask &= mask - 1;
+            prefetch(bvh, node.child[lane]);
             stack[sp].write(node.child[lane]);
             sp += 1;
         }
