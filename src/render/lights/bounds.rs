@@ -11,6 +11,7 @@
 //! the set can light the point (behind an opaque receiver, or outside every emission cone),
 //! so a sampler that follows it never skips a light that contributes.
 
+#[cfg(test)]
 use super::LightCtx;
 use crate::math::Frame;
 use glam::Vec3;
@@ -111,6 +112,7 @@ fn cone_union(a: Vec3, ta: f32, b: Vec3, tb: f32) -> (Vec3, f32) {
 }
 
 /// cos(max(0, a - b)) from the cosines and sines of a and b (angles in 0..=pi).
+#[cfg(test)]
 #[inline]
 fn cos_sub_clamped(cos_a: f32, sin_a: f32, cos_b: f32, sin_b: f32) -> f32 {
     if cos_a >= cos_b {
@@ -121,6 +123,7 @@ fn cos_sub_clamped(cos_a: f32, sin_a: f32, cos_b: f32, sin_b: f32) -> f32 {
 }
 
 /// sin(max(0, a - b)).
+#[cfg(test)]
 #[inline]
 fn sin_sub_clamped(cos_a: f32, sin_a: f32, cos_b: f32, sin_b: f32) -> f32 {
     if cos_a >= cos_b {
@@ -130,6 +133,7 @@ fn sin_sub_clamped(cos_a: f32, sin_a: f32, cos_b: f32, sin_b: f32) -> f32 {
     }
 }
 
+#[cfg(test)]
 #[inline]
 fn sin_from_cos(c: f32) -> f32 {
     (1.0 - c * c).max(0.0).sqrt()
@@ -163,6 +167,9 @@ impl NodeBounds {
     }
 
     /// Importance of the node at the receiving point (see the module doc). Finite, >= 0.
+    /// The scalar reference: the tree evaluates siblings together (`bounds4`), whose lanes
+    /// are tested against this bit for bit.
+    #[cfg(test)]
     #[inline]
     pub fn importance(&self, ctx: &LightCtx) -> f32 {
         let d = self.center - ctx.p;
