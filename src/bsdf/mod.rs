@@ -279,17 +279,15 @@ impl Bsdf {
                 }
             }
         } else if wi.z < 0.0 && !smooth {
-            // Thin transmission: the reflection lobe of width alpha_t at the mirrored wi.
             let tran_k = want_k && self.params.transparency > 0.0;
             let tran_p = p.filter(|p| p.transmission > 0.0);
             if tran_k || tran_p.is_some() {
-                let wm = transmission::mirror(wi);
-                let hf = specular::half(self.alpha_t, wo, wm);
+                let hf = transmission::half(self.alpha_t, wo, wi);
                 if tran_k {
-                    k.q = hf.map_or(0.0, |hf| specular::kernels_at(self.alpha_t, wo, wm, &hf).0);
+                    k.q = hf.map_or(0.0, |hf| transmission::kernel_at(self.alpha_t, wo, wi, &hf));
                 }
                 if let Some(p) = tran_p {
-                    let pt = hf.map_or(0.0, |hf| specular::pdf_at(self.alpha_t, wo, &hf));
+                    let pt = hf.map_or(0.0, |hf| transmission::pdf_at(self.alpha_t, wo, &hf));
                     pdf = p.transmission * pt;
                 }
             }

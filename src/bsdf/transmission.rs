@@ -13,14 +13,18 @@ pub fn mirror(w: Vec3) -> Vec3 {
     Vec3::new(w.x, w.y, -w.z)
 }
 
-/// Q for wo.z > 0, wi.z < 0 (zero otherwise).
+/// The half vector of the mirrored pair (wo, wi') and its D_t, which Q and the density share
+/// (for wi.z < 0).
 #[inline]
-pub fn kernel(alpha_t: f32, wo: Vec3, wi: Vec3) -> f32 {
-    if !(wi.z < 0.0) {
-        return 0.0;
-    }
+pub fn half(alpha_t: f32, wo: Vec3, wi: Vec3) -> Option<specular::Half> {
+    specular::half(alpha_t, wo, mirror(wi))
+}
+
+/// Q for wo.z > 0, wi.z < 0 at the mirrored pair's half vector `hf` ([`half`]).
+#[inline]
+pub fn kernel_at(alpha_t: f32, wo: Vec3, wi: Vec3, hf: &specular::Half) -> f32 {
     // S1 of the mirrored pair is exactly D_t G_t (1 - (1-c)^5) / (4 cos_o cos_i).
-    specular::kernels(alpha_t, wo, mirror(wi)).0
+    specular::kernels_at(alpha_t, wo, mirror(wi), hf).0
 }
 
 /// Transmitted direction: a GGX reflection of width alpha_t, mirrored below the surface.
@@ -29,11 +33,8 @@ pub fn sample(alpha_t: f32, wo: Vec3, u: Vec2) -> Option<Vec3> {
     specular::sample(alpha_t, wo, u).map(mirror)
 }
 
-/// Density per unit solid angle of [`sample`].
+/// Density per unit solid angle of [`sample`] at the mirrored pair's half vector `hf`.
 #[inline]
-pub fn pdf(alpha_t: f32, wo: Vec3, wi: Vec3) -> f32 {
-    if !(wi.z < 0.0) {
-        return 0.0;
-    }
-    specular::pdf(alpha_t, wo, mirror(wi))
+pub fn pdf_at(alpha_t: f32, wo: Vec3, hf: &specular::Half) -> f32 {
+    specular::pdf_at(alpha_t, wo, hf)
 }
