@@ -38,6 +38,12 @@ impl TexRef {
         // glTF's KHR_texture_transform rotation matrix (counter-clockwise in UV space).
         self.offset + Vec2::new(cs * s.x + sn * s.y, -sn * s.x + cs * s.y)
     }
+
+    /// This reference's coordinates at a point with UV sets `uv` (its set, transformed).
+    #[inline]
+    pub fn uv_at(&self, uv: &[Vec2; 2]) -> Vec2 {
+        self.transform_uv(uv[(self.texcoord as usize).min(1)])
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -135,10 +141,8 @@ impl Material {
 
     #[inline]
     fn lookup(&self, textures: &[Texture], t: &Option<TexRef>, uv: &[Vec2; 2]) -> Option<Vec4> {
-        t.as_ref().map(|t| {
-            let uv = uv[(t.texcoord as usize).min(1)];
-            textures[t.texture as usize].sample(t.transform_uv(uv))
-        })
+        t.as_ref()
+            .map(|t| textures[t.texture as usize].sample(t.uv_at(uv)))
     }
 
     /// Coverage alpha at a point (base colour alpha times texture alpha).
@@ -153,7 +157,13 @@ impl Material {
     /// Emitted radiance at `uv` (before the front/back-face rule); looks up only the emissive
     /// texture.
     pub fn emission_at(&self, textures: &[Texture], uv: &[Vec2; 2]) -> Vec3 {
-        match self.lookup(textures, &self.emission_tex, uv) {
+        self.emission_with(self.lookup(textures, &self.emission_tex, uv))
+    }
+
+    /// The emission given the emission texture's value there (if it has one).
+    #[inline]
+    fn emission_with(&self, tex: Option<Vec4>) -> Vec3 {
+        match tex {
             Some(t) => self.emission * t.truncate(),
             None => self.emission,
         }
@@ -183,10 +193,7 @@ impl Material {
         if let Some(tx) = lk.get(&self.specular_tex) {
             ks *= tx.w;
         }
-        let emission = match lk.get(&self.emission_tex) {
-            Some(t) => self.emission * t.truncate(),
-            None => self.emission,
-        };
+        let emission = self.emission_with(lk.get(&self.emission_tex));
         let normal_ts = lk.get(&self.normal_tex).map(|n| {
             let v = n.truncate() * 2.0 - Vec3::ONE;
             let v = Vec3::new(v.x * self.normal_scale, v.y * self.normal_scale, v.z);
@@ -219,8 +226,7 @@ impl<'a> Lookups<'a> {
         {
             return Some(tex.sample_at(f));
         }
-        let uv = self.uv[(r.texcoord as usize).min(1)];
-        let f = tex.footprint(r.transform_uv(uv));
+        let f = tex.footprint(r.uv_at(self.uv));
         self.last = Some((r, tex, f));
         Some(tex.sample_at(f))
     }
