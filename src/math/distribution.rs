@@ -103,9 +103,7 @@ impl Distribution1D {
         };
         (i, p, rem)
     }
-}
 
-impl Distribution1D {
     /// The number of CDF entries `<= u` (`partition_point`), searched within the guide
     /// table's bucket of `u`. In f64, `u * n` is exact (a 24-bit by at most 32-bit product),
     /// so `k = floor(u n)` puts u in [k/n, (k+1)/n] and the bucket's range

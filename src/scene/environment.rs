@@ -83,7 +83,8 @@ pub fn bilinear(width: u32, height: u32, texels: &[Vec3], u: f32, v: f32) -> Vec
     let fy = (v * height as f32 - 0.5).clamp(0.0, (h - 1) as f32);
     let (x0, y0) = (fx.floor(), fy.floor());
     let (tx, ty) = (fx - x0, fy - y0);
-    // Integer divisions were most of this lookup's cost: wrap only what lies outside.
+    // Wrap only what lies outside the map (no integer division for the usual x0 in 0..w);
+    // the lookup's cost is its texel loads (cache misses), not this.
     let x0 = x0 as i64;
     let x0 = if (0..w).contains(&x0) {
         x0
