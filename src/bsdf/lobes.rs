@@ -77,6 +77,7 @@ impl LobeProbabilities {
     /// so that each eligible lobe (diffuse and specular always, transmission where t > 0) has
     /// at least `floor`: `p = floor + (1 - n floor) p_estimate`, floor clamped to [0, 1/n].
     /// If every estimate is zero the eligible lobes are chosen uniformly.
+    #[inline]
     pub fn new(w: &LobeWeights, cos_o: f32, floor: f32) -> Self {
         let fresnel = luminance(schlick(w.f0, cos_o.clamp(0.0, 1.0)));
         let est_d = luminance(w.diffuse).max(0.0);

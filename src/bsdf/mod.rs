@@ -185,6 +185,7 @@ impl Bsdf {
     }
 
     /// Selection probabilities in use for this `wo` (floor included).
+    #[inline]
     pub fn lobe_probabilities(&self, wo: Vec3) -> LobeProbabilities {
         LobeProbabilities::new(&self.weights, wo.z, self.floor)
     }
@@ -231,6 +232,11 @@ impl Bsdf {
     /// [`Bsdf::eval_kernels`] and [`Bsdf::pdf`] together, with the selection probabilities
     /// `p` of this `wo` ([`Bsdf::lobe_probabilities`]) at hand: the half vector and its GGX
     /// density are computed once for both. The same numbers as the two calls.
+    ///
+    /// Inlined (as is [`Bsdf::sample_with`]): returned through memory, the kernels were
+    /// written as four floats and read back as one vector, a store-forwarding stall at every
+    /// light sample (perf).
+    #[inline(always)]
     pub fn eval_with_pdf(&self, p: &LobeProbabilities, wo: Vec3, wi: Vec3) -> (Kernels, f32) {
         if !Self::valid_wo(wo) || !wi.is_finite() {
             return (Kernels::default(), 0.0);
@@ -306,6 +312,7 @@ impl Bsdf {
     }
 
     /// [`Bsdf::sample`] with the selection probabilities `p` of this `wo` at hand.
+    #[inline(always)]
     pub fn sample_with(
         &self,
         p: &LobeProbabilities,

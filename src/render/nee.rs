@@ -56,7 +56,10 @@ impl LightRay {
 
 /// A light sample of `group` for next-event estimation at `sh` and the kernels at its
 /// direction, up to the shadow ray (`None` where nothing can arrive), from the three numbers
-/// it draws: `u_sel`, then `u`.
+/// it draws: `u_sel`, then `u`. Inlined into each tracer's loop (through
+/// [`light_requests`]): its result, returned through memory, was read back with other widths
+/// than it was written, a store-forwarding stall per light sample (perf).
+#[inline(always)]
 pub fn light_request(
     world: &World,
     sh: &Shading,

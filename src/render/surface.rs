@@ -130,6 +130,7 @@ impl Shading {
 
     /// [`Shading::new`] with a floor on the BSDF's lobe-selection probabilities
     /// ([`Bsdf::with_lobe_floor`]; 0 = none), e.g. at the camera ray's first hit.
+    #[inline(always)]
     pub fn with_lobe_floor(world: &World, hit: &SurfaceHit, wo: Vec3, floor: f32) -> Self {
         let mat = &world.scene.materials[hit.material as usize];
         // Untextured materials were evaluated once, when the world was built.
@@ -226,7 +227,9 @@ impl Shading {
     }
 
     /// Sample a world direction; `None` when the sample does not exist or breaks the policy.
-    #[inline]
+    /// Inlined into the tracers: its ~100-byte result, returned through memory, was read
+    /// back with other widths than it was written (store-forwarding stalls, perf).
+    #[inline(always)]
     pub fn sample(&self, u_lobe: f32, u: Vec2) -> Option<(Vec3, BsdfSample)> {
         let s = self
             .bsdf
