@@ -7,6 +7,7 @@
 pub mod color;
 pub mod distribution;
 pub mod frame;
+pub mod prefetch;
 pub mod sampler;
 pub mod simd;
 pub mod warp;

@@ -207,6 +207,38 @@ impl Material {
     }
 }
 
+impl Material {
+    /// Ask for the cache lines of every texel [`Material::eval`] at `uv` will read: the
+    /// wavefront's shade stage calls it a few paths ahead, so the texture misses of
+    /// consecutive paths overlap. A hint: no effect on any value.
+    pub fn prefetch(&self, textures: &[Texture], uv: &[Vec2; 2]) {
+        let refs = [
+            &self.base_color_tex,
+            &self.metallic_roughness_tex,
+            &self.transmission_tex,
+            &self.specular_tex,
+            &self.emission_tex,
+            &self.normal_tex,
+        ];
+        let mut last: Option<(&TexRef, &Texture, Footprint)> = None;
+        for r in refs.into_iter().flatten() {
+            let Some(tex) = textures.get(r.texture as usize) else {
+                continue;
+            };
+            if let Some((lr, lt, f)) = last
+                && same_uv(lr, r)
+                && lt.same_grid(tex)
+            {
+                tex.prefetch(f);
+                continue;
+            }
+            let f = tex.footprint(r.uv_at(uv));
+            tex.prefetch(f);
+            last = Some((r, tex, f));
+        }
+    }
+}
+
 /// A material's lookups at one point: consecutive references with the same UVs into textures
 /// on the same grid share one footprint (the same texels and weights, so the same values).
 struct Lookups<'a> {

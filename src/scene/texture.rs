@@ -141,6 +141,26 @@ impl Texture {
     }
 }
 
+impl Texture {
+    /// Ask for the cache lines of the texels a lookup at `f` will read (a hint: no effect on
+    /// any value).
+    #[inline]
+    pub fn prefetch(&self, f: Footprint) {
+        use crate::math::prefetch::prefetch;
+        let idx = match f {
+            Footprint::Texel(i) => [i; 4],
+            Footprint::Bilinear { i, .. } => i,
+        };
+        // The two rows of a footprint are apart; the texels of a row usually share a line.
+        for i in [idx[0], idx[1], idx[2], idx[3]] {
+            match &self.texels {
+                Texels::F32(v) => v.get(i).map(prefetch),
+                Texels::Rgba8 { data, .. } => data.get(i).map(prefetch),
+            };
+        }
+    }
+}
+
 /// Where a lookup reads: the texels (row-major indices) and weights one `uv` selects.
 /// Textures on the same grid ([`Texture::same_grid`]) select the same ones, so a material
 /// whose textures share their UVs computes it once.

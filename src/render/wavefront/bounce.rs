@@ -11,6 +11,9 @@ use crate::render::path::{Prev, crosses_pane, emission_weight};
 use crate::render::surface::Shading;
 use glam::{Vec2, Vec3};
 
+/// How many paths ahead the shade stage asks for texels.
+const PREFETCH_AHEAD: usize = 4;
+
 /// One bounce of every live path whose ray has been extended.
 pub fn shade(b: &mut Batch) {
     let (world, s) = (b.world, b.ps);
@@ -22,8 +25,15 @@ pub fn shade(b: &mut Batch) {
         &mut b.lanes,
         &mut b.numbers,
     );
-    let lanes = b.paths.iter_mut().zip(&b.hits).zip(&b.numbers);
+    let hits = &b.hits;
+    let lanes = b.paths.iter_mut().zip(hits).zip(&b.numbers);
     for (i, ((path, hit), u)) in lanes.enumerate() {
+        // The texels of the path a few lanes on, asked for now so their misses overlap
+        // this path's work.
+        if let Some(Some(ahead)) = hits.get(i + PREFETCH_AHEAD) {
+            let scene = world.scene;
+            scene.materials[ahead.material as usize].prefetch(&scene.textures, &ahead.uv);
+        }
         let beta = path.walk.beta;
         let Some(hit) = hit else {
             let ray = &path.ray;
