@@ -1,6 +1,10 @@
 //! Piecewise-constant distributions for importance sampling (lights by power, environment
 //! texels by luminance). Pure: sampling takes the uniform number as an argument.
 
+/// Entries per block of the two-level CDF search ([`count_at_or_below`]): 8 `[cdf, pmf]`
+/// pairs are 64 bytes, one or two cache lines.
+const BLOCK: usize = 8;
+
 /// A discrete distribution over `n` items, sampled by inverting its CDF.
 #[derive(Clone, Debug)]
 pub struct Distribution1D {
@@ -8,59 +12,104 @@ pub struct Distribution1D {
     /// normalised probabilities), cdf[n] = 1. Side by side, so the search and the item's
     /// probability touch the same cache line.
     entries: Vec<[f32; 2]>,
-    /// Guide table (Chen & Asau 1974): `guide[j]` counts the CDF entries at or below
-    /// (j - 1) / n, so the search for u in [k/n, (k+1)/n) only looks at
-    /// `entries[guide[k]..guide[k + 3]]` (a bucket and its neighbours): one or two cache
-    /// lines instead of a binary search over the whole CDF, with the same result.
-    guide: Vec<u32>,
+    /// `coarse[j] = cdf[BLOCK j]`, the first level of the search: small enough to stay in
+    /// cache (an eighth of the CDF), so that sampling costs one cache miss (the entries'
+    /// block) where a guide table cost two dependent ones (perf, large interior).
+    coarse: Vec<f32>,
     pub total: f64,
+}
+
+/// The `[cdf, pmf]` entries of a weight list (as a [`Distribution1D`] keeps them) and the total
+/// weight (0 when every weight is zero and the distribution is uniform).
+fn cdf_entries(weights: &[f32]) -> (Vec<[f32; 2]>, f64) {
+    let n = weights.len();
+    let mut total: f64 = weights
+        .iter()
+        .map(|&w| {
+            if w.is_finite() && w > 0.0 {
+                w as f64
+            } else {
+                0.0
+            }
+        })
+        .sum();
+    let uniform = !(total > 0.0);
+    if uniform {
+        total = n as f64;
+    }
+    let mut entries = Vec::with_capacity(n + 1);
+    let mut acc = 0.0f64;
+    let mut cdf = 0.0f32;
+    for &w in weights {
+        let w = if uniform {
+            1.0
+        } else if w.is_finite() && w > 0.0 {
+            w as f64
+        } else {
+            0.0
+        };
+        entries.push([cdf, (w / total) as f32]);
+        acc += w;
+        cdf = (acc / total) as f32;
+    }
+    entries.push([1.0, 0.0]);
+    (entries, if uniform { 0.0 } else { total })
+}
+
+/// The first level of the search: every `BLOCK`-th CDF value.
+fn coarse_of(entries: &[[f32; 2]]) -> impl Iterator<Item = f32> + '_ {
+    entries.iter().step_by(BLOCK).map(|e| e[0])
+}
+
+/// The number of CDF entries `<= u` (`entries.partition_point(|e| e[0] <= u)`: the CDF is
+/// non-decreasing), searched in two levels: the coarse values give the block, then the
+/// block's (at most `BLOCK`) entries. If `j` coarse values are `<= u`, cdf[BLOCK (j - 1)] <= u
+/// and (for a `j` short of the end) cdf[BLOCK j] > u, so the count lies in that block.
+#[inline]
+fn count_at_or_below(entries: &[[f32; 2]], coarse: &[f32], u: f32) -> usize {
+    let j = coarse.partition_point(|&c| c <= u);
+    if j == 0 {
+        return 0;
+    }
+    let lo = (j - 1) * BLOCK;
+    let hi = (lo + BLOCK).min(entries.len());
+    lo + entries[lo..hi].partition_point(|e| e[0] <= u)
+}
+
+/// Sample an item of the distribution with these entries and coarse values: (index,
+/// probability, u remapped to [0,1) within the item).
+#[inline]
+fn sample_entries(entries: &[[f32; 2]], coarse: &[f32], u: f32) -> (usize, f32, f32) {
+    let n = entries.len() - 1;
+    let pmf = |i: usize| entries[i][1];
+    // First i with cdf[i+1] > u, skipping zero-probability items.
+    let mut i = count_at_or_below(entries, coarse, u)
+        .saturating_sub(1)
+        .min(n - 1);
+    while pmf(i) == 0.0 && i + 1 < n {
+        i += 1;
+    }
+    while pmf(i) == 0.0 && i > 0 {
+        i -= 1;
+    }
+    let p = pmf(i);
+    let rem = if p > 0.0 {
+        ((u - entries[i][0]) / p).clamp(0.0, 1.0 - f32::EPSILON / 2.0)
+    } else {
+        0.0
+    };
+    (i, p, rem)
 }
 
 impl Distribution1D {
     /// Weights must be finite and non-negative; if they sum to zero, the distribution is
     /// uniform.
     pub fn new(weights: &[f32]) -> Self {
-        let n = weights.len();
-        let mut total: f64 = weights
-            .iter()
-            .map(|&w| {
-                if w.is_finite() && w > 0.0 {
-                    w as f64
-                } else {
-                    0.0
-                }
-            })
-            .sum();
-        let uniform = !(total > 0.0);
-        if uniform {
-            total = n as f64;
-        }
-        let mut cdf = Vec::with_capacity(n + 1);
-        let mut pmf = Vec::with_capacity(n);
-        let mut acc = 0.0f64;
-        cdf.push(0.0);
-        for &w in weights {
-            let w = if uniform {
-                1.0
-            } else if w.is_finite() && w > 0.0 {
-                w as f64
-            } else {
-                0.0
-            };
-            pmf.push((w / total) as f32);
-            acc += w;
-            cdf.push((acc / total) as f32);
-        }
-        if let Some(last) = cdf.last_mut() {
-            *last = 1.0;
-        }
-        let guide = guide_table(&cdf, n);
-        pmf.push(0.0);
-        let entries = cdf.iter().zip(&pmf).map(|(&c, &p)| [c, p]).collect();
+        let (entries, total) = cdf_entries(weights);
         Distribution1D {
+            coarse: coarse_of(&entries).collect(),
             entries,
-            guide,
-            total: if uniform { 0.0 } else { total },
+            total,
         }
     }
 
@@ -78,60 +127,11 @@ impl Distribution1D {
         self.entries[i][1]
     }
 
-    #[inline]
-    fn cdf(&self, i: usize) -> f32 {
-        self.entries[i][0]
-    }
-
     /// Sample an item: returns (index, probability, u remapped to [0,1) within the item).
     #[inline]
     pub fn sample(&self, u: f32) -> (usize, f32, f32) {
-        let n = self.len();
-        // First i with cdf[i+1] > u, skipping zero-probability items.
-        let mut i = self.count_at_or_below(u).saturating_sub(1).min(n - 1);
-        while self.pmf(i) == 0.0 && i + 1 < n {
-            i += 1;
-        }
-        while self.pmf(i) == 0.0 && i > 0 {
-            i -= 1;
-        }
-        let p = self.pmf(i);
-        let rem = if p > 0.0 {
-            ((u - self.cdf(i)) / p).clamp(0.0, 1.0 - f32::EPSILON / 2.0)
-        } else {
-            0.0
-        };
-        (i, p, rem)
+        sample_entries(&self.entries, &self.coarse, u)
     }
-
-    /// The number of CDF entries `<= u` (`partition_point`), searched within the guide
-    /// table's bucket of `u`. In f64, `u * n` is exact (a 24-bit by at most 32-bit product),
-    /// so `k = floor(u n)` puts u in [k/n, (k+1)/n] and the bucket's range
-    /// [(k-1)/n, (k+2)/n] holds it whatever the rounding of the table's thresholds.
-    #[inline]
-    fn count_at_or_below(&self, u: f32) -> usize {
-        let n = self.len();
-        if !(0.0..1.0).contains(&u) {
-            return self.entries.partition_point(|e| e[0] <= u);
-        }
-        let k = ((u as f64 * n as f64) as usize).min(n - 1);
-        let (lo, hi) = (self.guide[k] as usize, self.guide[k + 3] as usize);
-        lo + self.entries[lo..hi].partition_point(|e| e[0] <= u)
-    }
-}
-
-/// `guide[j]` = the number of `cdf` entries at or below (j - 1) / n, for j in 0..n + 3.
-fn guide_table(cdf: &[f32], n: usize) -> Vec<u32> {
-    let mut guide = Vec::with_capacity(n + 3);
-    let mut count = 0usize;
-    for j in 0..n + 3 {
-        let t = (j as f64 - 1.0) / n.max(1) as f64;
-        while count < cdf.len() && cdf[count] as f64 <= t {
-            count += 1;
-        }
-        guide.push(count as u32);
-    }
-    guide
 }
 
 /// A 2-D piecewise-constant distribution on [0,1)^2 (rows = v, columns = u).
@@ -139,28 +139,53 @@ fn guide_table(cdf: &[f32], n: usize) -> Vec<u32> {
 pub struct Distribution2D {
     pub width: usize,
     pub height: usize,
-    rows: Vec<Distribution1D>,
+    /// Every row's `[cdf, pmf]` entries ([`Distribution1D`]'s), row y at `y (width + 1)`:
+    /// one allocation, so a row is found without loading a per-row header first.
+    rows: Vec<[f32; 2]>,
+    /// Every row's coarse values, row y at `y row_coarse`.
+    rows_coarse: Vec<f32>,
+    row_coarse: usize,
     marginal: Distribution1D,
 }
 
 impl Distribution2D {
     pub fn new(weights: &[f32], width: usize, height: usize) -> Self {
         assert_eq!(weights.len(), width * height);
-        let rows: Vec<Distribution1D> = weights.chunks(width).map(Distribution1D::new).collect();
-        let row_w: Vec<f32> = rows.iter().map(|r| r.total as f32).collect();
+        let mut rows = Vec::with_capacity((width + 1) * height);
+        let mut rows_coarse = Vec::new();
+        let mut row_w = Vec::with_capacity(height);
+        for row in weights.chunks(width) {
+            let (entries, total) = cdf_entries(row);
+            rows_coarse.extend(coarse_of(&entries));
+            rows.extend_from_slice(&entries);
+            row_w.push(total as f32);
+        }
         Distribution2D {
             width,
             height,
-            marginal: Distribution1D::new(&row_w),
+            row_coarse: (width + 1).div_ceil(BLOCK),
             rows,
+            rows_coarse,
+            marginal: Distribution1D::new(&row_w),
         }
+    }
+
+    /// Row y's entries and coarse values.
+    #[inline]
+    fn row(&self, y: usize) -> (&[[f32; 2]], &[f32]) {
+        let (n, m) = (self.width + 1, self.row_coarse);
+        (
+            &self.rows[y * n..(y + 1) * n],
+            &self.rows_coarse[y * m..(y + 1) * m],
+        )
     }
 
     /// Returns ((u, v) in [0,1)^2, density with respect to area on [0,1)^2).
     #[inline]
     pub fn sample(&self, u: glam::Vec2) -> (glam::Vec2, f32) {
         let (y, py, ry) = self.marginal.sample(u.y);
-        let (x, px, rx) = self.rows[y].sample(u.x);
+        let (entries, coarse) = self.row(y);
+        let (x, px, rx) = sample_entries(entries, coarse, u.x);
         let uv = glam::Vec2::new(
             (x as f32 + rx) / self.width as f32,
             (y as f32 + ry) / self.height as f32,
@@ -173,7 +198,7 @@ impl Distribution2D {
     pub fn pdf(&self, uv: glam::Vec2) -> f32 {
         let x = ((uv.x * self.width as f32) as usize).min(self.width - 1);
         let y = ((uv.y * self.height as f32) as usize).min(self.height - 1);
-        self.marginal.pmf(y) * self.rows[y].pmf(x) * (self.width * self.height) as f32
+        self.marginal.pmf(y) * self.row(y).0[x][1] * (self.width * self.height) as f32
     }
 }
 
@@ -198,7 +223,7 @@ mod tests {
     }
 
     #[test]
-    fn guided_search_equals_binary_search() {
+    fn two_level_search_equals_binary_search() {
         // Peaked, flat, zero-run and tiny distributions; u on a fine grid, at every CDF
         // value and its float neighbours, and outside [0, 1).
         let mut rng = 0x2545_f491_u32;
@@ -232,12 +257,45 @@ mod tests {
             us.extend([-0.5, 1.0, 1.5, f32::NAN, 1.0 - f32::EPSILON / 2.0]);
             for u in us {
                 assert_eq!(
-                    d.count_at_or_below(u),
+                    count_at_or_below(&d.entries, &d.coarse, u),
                     d.entries.partition_point(|e| e[0] <= u),
                     "n {} u {u:e}",
                     w.len()
                 );
             }
+        }
+    }
+
+    #[test]
+    fn rows_of_2d_sample_as_their_1d_distributions() {
+        // The 2-D distribution's flattened rows give what a Distribution1D per row gives.
+        let (w, h) = (37, 5);
+        let weights: Vec<f32> = (0..w * h)
+            .map(|i| if i % 7 == 3 { 0.0 } else { (i * i % 13) as f32 })
+            .collect();
+        let d = Distribution2D::new(&weights, w, h);
+        let rows: Vec<Distribution1D> = weights.chunks(w).map(Distribution1D::new).collect();
+        let py_of = |v: f32| ((v * h as f32) as usize).min(h - 1);
+        let marginal =
+            Distribution1D::new(&rows.iter().map(|r| r.total as f32).collect::<Vec<_>>());
+        for i in 0..2000 {
+            let u = glam::Vec2::new(
+                (i as f32 * 0.618_034).fract(),
+                (i as f32 * 0.754_877).fract(),
+            );
+            let (y, py, ry) = marginal.sample(u.y);
+            let (x, px, rx) = rows[y].sample(u.x);
+            let (uv, p) = d.sample(u);
+            assert_eq!(uv.x.to_bits(), ((x as f32 + rx) / w as f32).to_bits());
+            assert_eq!(uv.y.to_bits(), ((y as f32 + ry) / h as f32).to_bits());
+            assert_eq!(p.to_bits(), (py * px * (w * h) as f32).to_bits());
+            assert_eq!(
+                d.pdf(uv).to_bits(),
+                (marginal.pmf(py_of(uv.y))
+                    * rows[py_of(uv.y)].pmf(((uv.x * w as f32) as usize).min(w - 1))
+                    * (w * h) as f32)
+                    .to_bits()
+            );
         }
     }
 
