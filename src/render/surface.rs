@@ -81,20 +81,70 @@ impl SurfaceHit {
 /// Self-Intersection"): robust at any distance from the origin.
 #[inline]
 pub fn offset_origin(p: Vec3, ng: Vec3, dir: Vec3) -> Vec3 {
-    const ORIGIN: f32 = 1.0 / 32.0;
-    const FLOAT_SCALE: f32 = 1.0 / 65536.0;
-    const INT_SCALE: f32 = 256.0;
     let n = if dir.dot(ng) < 0.0 { -ng } else { ng };
+    #[cfg(target_arch = "x86_64")]
+    return offset_sse2(p, n);
+    #[cfg(not(target_arch = "x86_64"))]
+    return offset_scalar(p, n);
+}
+
+const OFFSET_ORIGIN: f32 = 1.0 / 32.0;
+const OFFSET_FLOAT_SCALE: f32 = 1.0 / 65536.0;
+const OFFSET_INT_SCALE: f32 = 256.0;
+
+/// The offset, one component at a time: the definition (release arithmetic: the integer
+/// sums wrap, which only an absurd normal could reach).
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+fn offset_scalar(p: Vec3, n: Vec3) -> Vec3 {
     let shift = |p: f32, n: f32| {
-        let of = (INT_SCALE * n) as i32;
-        let pi = f32::from_bits((p.to_bits() as i32 + if p < 0.0 { -of } else { of }) as u32);
-        if p.abs() < ORIGIN {
-            p + FLOAT_SCALE * n
+        let of = (OFFSET_INT_SCALE * n) as i32;
+        let of = if p < 0.0 { of.wrapping_neg() } else { of };
+        let pi = f32::from_bits((p.to_bits() as i32).wrapping_add(of) as u32);
+        if p.abs() < OFFSET_ORIGIN {
+            p + OFFSET_FLOAT_SCALE * n
         } else {
             pi
         }
     };
     Vec3::new(shift(p.x, n.x), shift(p.y, n.y), shift(p.z, n.z))
+}
+
+/// [`offset_scalar`] for the three components at once in SSE2 (part of x86-64, so no
+/// detection), bit for bit: `f32 as i32` saturates and sends NaN to 0, where `cvttps` gives
+/// i32::MIN for both; the two masks below restore Rust's result. Measured: the scalar form
+/// was about 50 instructions a call, 3 calls per path vertex.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn offset_sse2(p: Vec3, n: Vec3) -> Vec3 {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of every x86-64 CPU; these intrinsics only compute on registers.
+    unsafe {
+        let pv = _mm_set_ps(0.0, p.z, p.y, p.x);
+        let nv = _mm_set_ps(0.0, n.z, n.y, n.x);
+        let x = _mm_mul_ps(_mm_set1_ps(OFFSET_INT_SCALE), nv);
+        let of = _mm_cvttps_epi32(x);
+        // x >= 2^31 (i32::MIN from cvttps): i32::MAX; NaN: 0.
+        let of = _mm_xor_si128(
+            of,
+            _mm_castps_si128(_mm_cmpge_ps(x, _mm_set1_ps(2_147_483_648.0))),
+        );
+        let of = _mm_and_si128(of, _mm_castps_si128(_mm_cmpord_ps(x, x)));
+        // -of where p < 0: (of ^ m) - m with m all ones.
+        let neg = _mm_castps_si128(_mm_cmplt_ps(pv, _mm_setzero_ps()));
+        let of = _mm_sub_epi32(_mm_xor_si128(of, neg), neg);
+        let pi = _mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(pv), of));
+        let pf = _mm_add_ps(pv, _mm_mul_ps(_mm_set1_ps(OFFSET_FLOAT_SCALE), nv));
+        let near = _mm_cmplt_ps(
+            _mm_andnot_ps(_mm_set1_ps(-0.0), pv),
+            _mm_set1_ps(OFFSET_ORIGIN),
+        );
+        let r = _mm_or_ps(_mm_and_ps(near, pf), _mm_andnot_ps(near, pi));
+        Vec3::new(
+            _mm_cvtss_f32(r),
+            _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(r, r)),
+            _mm_cvtss_f32(_mm_shuffle_ps::<0b10_10_10_10>(r, r)),
+        )
+    }
 }
 
 /// A hit point with its material evaluated: what the integrator scatters from.
@@ -270,5 +320,73 @@ impl Shading {
     #[inline]
     pub fn spawn(&self, dir: Vec3) -> Vec3 {
         offset_origin(self.hit.p, self.hit.ng, dir)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The SSE2 offset gives the definition's bits, for ordinary and degenerate input.
+    #[test]
+    fn offset_origin_matches_its_definition() {
+        let mut rng = 0x9e37_79b9_u32;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 17;
+            rng ^= rng << 5;
+            rng
+        };
+        let special = [
+            0.0,
+            -0.0,
+            1.0 / 32.0,
+            -1.0 / 32.0,
+            f32::from_bits((1.0f32 / 32.0).to_bits() - 1),
+            1e-30,
+            -1e-30,
+            1.0,
+            -1.0,
+            3e38,
+            -3e38,
+            8.4e6,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::MAX,
+            f32::MIN_POSITIVE,
+            2_147_483_648.0 / 256.0,
+            -2_147_483_648.0 / 256.0,
+            1e9,
+            -1e9,
+        ];
+        let mut vals: Vec<f32> = special.to_vec();
+        for _ in 0..3000 {
+            let r = next();
+            // Random bits (any float), and moderate values of either sign.
+            vals.push(f32::from_bits(r));
+            vals.push((r as f32 / u32::MAX as f32 - 0.5) * 40.0);
+        }
+        let bits = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+        for (i, &a) in vals.iter().enumerate() {
+            for k in 0..8 {
+                let b = vals[(i * 7 + k * 131 + 1) % vals.len()];
+                let c = vals[(i * 13 + k * 17 + 2) % vals.len()];
+                let p = Vec3::new(a, b, c);
+                let n = Vec3::new(c, a, b);
+                let unit = n.normalize_or(Vec3::Z);
+                for n in [n, unit] {
+                    for dir in [n, -n] {
+                        let m = if dir.dot(n) < 0.0 { -n } else { n };
+                        assert_eq!(
+                            bits(offset_origin(p, n, dir)),
+                            bits(offset_scalar(p, m)),
+                            "p {p} n {n} dir {dir}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }
