@@ -187,8 +187,9 @@ impl<'s> World<'s> {
 
     /// The alpha test: does this candidate hit count? `MASK` compares with the cutoff;
     /// `BLEND` is stochastic coverage with a hash of the ray and the primitive, so it is
-    /// deterministic.
-    #[inline]
+    /// deterministic. The traversal calls it for every candidate: the two checks that settle
+    /// most candidates are inlined there, the texture lookup is not.
+    #[inline(always)]
     pub fn accepts(&self, ray: &Ray, prim: u32, b1: f32, b2: f32) -> bool {
         if !self.any_alpha {
             return true;
@@ -197,6 +198,12 @@ impl<'s> World<'s> {
         if !self.alpha_test[mat_id] {
             return true;
         }
+        self.alpha_accepts(ray, mat_id, prim, b1, b2)
+    }
+
+    /// The alpha test of a candidate on material `mat_id`, which has one.
+    #[inline(never)]
+    fn alpha_accepts(&self, ray: &Ray, mat_id: usize, prim: u32, b1: f32, b2: f32) -> bool {
         let mat = &self.scene.materials[mat_id];
         let alpha = mat.alpha(&self.scene.textures, &self.uvs(prim, b1, b2));
         match mat.alpha_mode {

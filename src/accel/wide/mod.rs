@@ -1,7 +1,7 @@
 //! The 8-wide BVH (`--accel wide`): nodes of eight child boxes in structure-of-arrays form,
 //! tested against a ray in one SIMD pass, and leaves of up to eight triangles tested the same
 //! way. Built by collapsing obvhs's binary BVH (PLOC, reinsertion-optimised) three levels at a
-//! time (`build.rs`); traversed front to back with a small stack (`traverse.rs`); the
+//! time (`build.rs`); traversed with a small stack (`traverse.rs`); the
 //! triangle packets and their Möller-Trumbore test (`packet.rs`) give the very bits
 //! [`super::Triangle::intersect`] gives, lane by lane.
 //!

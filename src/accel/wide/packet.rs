@@ -6,7 +6,9 @@ use crate::accel::Triangle;
 use crate::math::simd::{F32x8, cross, dot};
 
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+/// 64-byte aligned: its 320 bytes are then exactly five cache lines (at 32-byte alignment
+/// half the packets straddled six).
+#[repr(C, align(64))]
 pub struct Packet {
     /// v0, e1 = v1 - v0, e2 = v2 - v0: x, y, z each. Unused lanes are all zero (det = 0:
     /// never hit).
@@ -41,14 +43,9 @@ impl Packet {
     }
 }
 
-/// Lanes hit in (0, tmax), and their (t, b1, b2).
+/// Lanes hit in (0, tmax), and their (t, b1, b2) (meaningful in the hit lanes only).
 #[inline(always)]
-pub fn intersect<S: F32x8>(
-    p: &Packet,
-    o: [S; 3],
-    d: [S; 3],
-    tmax: f32,
-) -> (u32, [f32; 8], [f32; 8], [f32; 8]) {
+pub fn intersect<S: F32x8>(p: &Packet, o: [S; 3], d: [S; 3], tmax: f32) -> (u32, S, S, S) {
     let ld = |a: &[[f32; 8]; 3]| [S::load(&a[0]), S::load(&a[1]), S::load(&a[2])];
     let (v0, e1, e2) = (ld(&p.v0), ld(&p.e1), ld(&p.e2));
     let pv = cross(d, e2);
@@ -64,5 +61,5 @@ pub fn intersect<S: F32x8>(
     ok = S::and(ok, S::and(b2.ge(zero), b1.add(b2).le(one)));
     let t = dot(e2, q).mul(inv);
     ok = S::and(ok, S::and(t.gt(zero), t.lt(S::splat(tmax))));
-    (S::bits(ok), t.to_array(), b1.to_array(), b2.to_array())
+    (S::bits(ok), t, b1, b2)
 }

@@ -1,7 +1,8 @@
-//! Front-to-back traversal of the 8-wide BVH for one ray: each node's eight boxes in one
-//! SIMD slab test, the children hit pushed farthest first, leaves tested a packet of eight
-//! triangles at a time. Closest hit (`closest`) and any hit (`any`), both with the caller's
-//! filter applied to every candidate, nearest candidate first within a packet.
+//! Traversal of the 8-wide BVH for one ray: each node's eight boxes in one SIMD slab test,
+//! leaves tested a packet of eight triangles at a time, the caller's filter applied to every
+//! candidate. Closest hit (`closest`): front to back, the children hit pushed farthest first,
+//! nearest candidate first within a packet. Any hit (`any`): no order, leaves tested as soon
+//! as their box is, the first inner child descended into without a push.
 
 use super::packet::{self, Packet};
 use super::{EMPTY, LEAF, WideBvh};
@@ -93,14 +94,28 @@ fn prefetch(bvh: &WideBvh, child: u32) {
     let _ = (bvh, child);
 }
 
+/// The packets of a leaf reference.
 #[inline(always)]
 fn packets(bvh: &WideBvh, leaf: u32) -> &[Packet] {
     let first = ((leaf & !LEAF) >> 3) as usize;
     let n = (leaf & 7) as usize + 1;
-    &bvh.packets[first..first + n]
+    debug_assert!(first + n <= bvh.packets.len());
+    // SAFETY: the build made every leaf reference from packets it pushed.
+    unsafe { bvh.packets.get_unchecked(first..first + n) }
+}
+
+/// The inner node a reference points at.
+#[inline(always)]
+fn node(bvh: &WideBvh, node_ref: u32) -> &super::Node {
+    debug_assert!((node_ref as usize) < bvh.nodes.len());
+    // SAFETY: the build made every inner reference from a node it pushed.
+    unsafe { bvh.nodes.get_unchecked(node_ref as usize) }
 }
 
 /// Closest accepted hit in `[0, ray.tmax)`.
+///
+/// `stack` holds at least [`WideBvh::stack_size`] entries: each level below the root adds at
+/// most seven pending children (a node pushes up to eight after its own entry was popped).
 #[inline(always)]
 pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
     bvh: &WideBvh,
@@ -111,19 +126,24 @@ pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
     let r = ray_data::<S>(ray);
     let mut best: Option<Hit> = None;
     let mut tmax = ray.tmax;
-    // Entries below `sp` are initialised.
-    stack[0].write((0, 0.0));
+    let st = stack.as_mut_ptr();
+    // Entries below `sp` are initialised; the indices stay below stack.len() (see above).
+    // SAFETY (every unsafe block below): indices below sp + 8 <= stack.len().
+    unsafe { st.write(MaybeUninit::new((0, 0.0))) };
     let mut sp = 1;
     while sp > 0 {
         sp -= 1;
-        // SAFETY: below sp.
-        let (node_ref, t_enter) = unsafe { stack[sp].assume_init() };
+        let (node_ref, t_enter) = unsafe { (*st.add(sp)).assume_init() };
         if t_enter > tmax * FAR_SCALE {
             continue;
         }
         if node_ref & LEAF != 0 {
             for p in packets(bvh, node_ref) {
                 let (mut mask, t, b1, b2) = packet::intersect(p, r.o, r.d, tmax);
+                if mask == 0 {
+                    continue;
+                }
+                let (t, b1, b2) = (t.to_array(), b1.to_array(), b2.to_array());
                 // Nearest candidate first; the first one accepted is the packet's closest.
                 while mask != 0 {
                     let mut lane = mask.trailing_zeros() as usize;
@@ -150,12 +170,13 @@ pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
             }
             continue;
         }
-        let node = &bvh.nodes[node_ref as usize];
+        let node = node(bvh, node_ref);
         let (mut mask, tn) = boxes(node, &r, tmax);
         if mask == 0 {
             continue;
         }
         let tn = tn.to_array();
+        debug_assert!(sp + mask.count_ones() as usize <= stack.len());
         // Push the children hit, farthest first, so the nearest is popped next.
         let base = sp;
         while mask != 0 {
@@ -165,19 +186,48 @@ pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
             debug_assert!(e.0 != EMPTY);
             prefetch(bvh, e.0);
             let mut i = sp;
-            // SAFETY: base <= i - 1 < sp.
-            while i > base && unsafe { stack[i - 1].assume_init().1 } < e.1 {
-                stack[i] = stack[i - 1];
+            while i > base && unsafe { (*st.add(i - 1)).assume_init().1 } < e.1 {
+                unsafe { *st.add(i) = *st.add(i - 1) };
                 i -= 1;
             }
-            stack[i].write(e);
+            unsafe { st.add(i).write(MaybeUninit::new(e)) };
             sp += 1;
         }
     }
     best
 }
 
-/// Is anything accepted in `[0, ray.tmax)`?
+/// Is anything accepted in the leaf `leaf` within `(0, tmax)`?
+#[inline(always)]
+fn leaf_any<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
+    bvh: &WideBvh,
+    leaf: u32,
+    r: &RayData<S>,
+    tmax: f32,
+    accept: &mut F,
+) -> bool {
+    for p in packets(bvh, leaf) {
+        let (mut mask, _, b1, b2) = packet::intersect(p, r.o, r.d, tmax);
+        if mask == 0 {
+            continue;
+        }
+        let (b1, b2) = (b1.to_array(), b2.to_array());
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            if accept(p.prim[lane], b1[lane], b2[lane]) {
+                return true;
+            }
+            mask &= mask - 1;
+        }
+    }
+    false
+}
+
+/// Is anything accepted in `[0, ray.tmax)`? No distance order: a node's leaf children are
+/// tested as soon as its boxes are (an occluder ends the walk early), its first inner child
+/// hit is descended into directly and the others are pushed.
+///
+/// `stack` holds at least [`WideBvh::stack_size`] entries (at most seven pushes per level).
 #[inline(always)]
 pub fn any<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
     bvh: &WideBvh,
@@ -186,34 +236,40 @@ pub fn any<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
     stack: &mut [MaybeUninit<u32>],
 ) -> bool {
     let r = ray_data::<S>(ray);
-    stack[0].write(0);
-    let mut sp = 1;
-    while sp > 0 {
-        sp -= 1;
-        // SAFETY: below sp.
-        let node_ref = unsafe { stack[sp].assume_init() };
-        if node_ref & LEAF != 0 {
-            for p in packets(bvh, node_ref) {
-                let (mut mask, _, b1, b2) = packet::intersect(p, r.o, r.d, ray.tmax);
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
-                    if accept(p.prim[lane], b1[lane], b2[lane]) {
-                        return true;
-                    }
-                    mask &= mask - 1;
-                }
-            }
-            continue;
-        }
-        let node = &bvh.nodes[node_ref as usize];
+    let st = stack.as_mut_ptr();
+    let mut sp = 0;
+    // The root is an inner node (a one-leaf scene's root holds that leaf).
+    let mut node_ref = 0u32;
+    loop {
+        let node = node(bvh, node_ref);
         let (mut mask, _) = boxes(node, &r, ray.tmax);
+        let mut next = EMPTY;
+        debug_assert!(sp + mask.count_ones() as usize <= stack.len());
         while mask != 0 {
             let lane = mask.trailing_zeros() as usize;
             mask &= mask - 1;
-            prefetch(bvh, node.child[lane]);
-            stack[sp].write(node.child[lane]);
-            sp += 1;
+            let child = node.child[lane];
+            if child & LEAF != 0 {
+                if leaf_any(bvh, child, &r, ray.tmax, &mut accept) {
+                    return true;
+                }
+            } else if next == EMPTY {
+                next = child;
+            } else {
+                prefetch(bvh, child);
+                // SAFETY: sp < stack.len() (see above).
+                unsafe { st.add(sp).write(MaybeUninit::new(child)) };
+                sp += 1;
+            }
+        }
+        if next != EMPTY {
+            node_ref = next;
+        } else if sp > 0 {
+            sp -= 1;
+            // SAFETY: below sp.
+            node_ref = unsafe { (*st.add(sp)).assume_init() };
+        } else {
+            return false;
         }
     }
-    false
 }
