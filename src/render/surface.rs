@@ -34,9 +34,9 @@ pub struct SurfaceHit {
 
 impl SurfaceHit {
     pub fn new(world: &World, ray: &Ray, h: &Hit) -> Self {
-        let pr = world.prims[h.prim as usize];
-        let mesh = &world.scene.meshes[pr.mesh as usize];
-        let idx = mesh.indices[pr.tri as usize];
+        let pv = world.prim_vertices[h.prim as usize];
+        let mesh = &world.scene.meshes[pv.mesh as usize];
+        let idx = pv.idx;
         let tri = world.triangles[h.prim as usize];
         let (b1, b2) = (h.b1, h.b2);
         let b0 = 1.0 - b1 - b2;
@@ -68,7 +68,7 @@ impl SurfaceHit {
             uv: mesh_uvs(mesh, idx, b1, b2),
             tangent,
             prim: h.prim,
-            mesh: pr.mesh,
+            mesh: pv.mesh,
             material: mesh.material,
             t: h.t,
             front: ray.dir.dot(ng) < 0.0,

@@ -23,10 +23,23 @@ pub struct PrimRef {
     pub tri: u32,
 }
 
+/// What finding a primitive's vertex attributes (normals, UVs, tangents) needs: its mesh
+/// and its three vertex indices, in one 16-byte record per primitive. `SurfaceHit::new`
+/// reads this one record where it used to load the `PrimRef`, then the mesh's index list:
+/// on a large scene those were dependent cache misses (perf, large interior).
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+pub struct PrimVertices {
+    pub mesh: u32,
+    pub idx: [u32; 3],
+}
+
 pub struct World<'s> {
     pub scene: &'s Scene,
     pub accel: Accel,
     pub prims: Vec<PrimRef>,
+    /// Per primitive: its mesh and vertex indices (see [`PrimVertices`]).
+    pub prim_vertices: Vec<PrimVertices>,
     pub triangles: Vec<Triangle>,
     /// Material of each primitive.
     pub prim_material: Vec<u32>,
@@ -148,11 +161,19 @@ impl<'s> World<'s> {
             .iter()
             .map(|p| scene.meshes[p.mesh as usize].material)
             .collect();
+        let prim_vertices = prims
+            .iter()
+            .map(|p| PrimVertices {
+                mesh: p.mesh,
+                idx: scene.meshes[p.mesh as usize].indices[p.tri as usize],
+            })
+            .collect();
         let lights = LightSet::new(scene, &prims, &triangles, radius, light_sampler);
         World {
             scene,
             accel,
             prims,
+            prim_vertices,
             triangles,
             prim_material,
             any_alpha: alpha_test.iter().any(|&a| a),
@@ -180,9 +201,8 @@ impl<'s> World<'s> {
     /// Texture coordinates (sets 0 and 1) of a primitive at barycentrics (b1, b2).
     #[inline]
     pub fn uvs(&self, prim: u32, b1: f32, b2: f32) -> [Vec2; 2] {
-        let pr = self.prims[prim as usize];
-        let mesh = &self.scene.meshes[pr.mesh as usize];
-        mesh_uvs(mesh, mesh.indices[pr.tri as usize], b1, b2)
+        let pv = self.prim_vertices[prim as usize];
+        mesh_uvs(&self.scene.meshes[pv.mesh as usize], pv.idx, b1, b2)
     }
 
     /// The alpha test: does this candidate hit count? `MASK` compares with the cutoff;
@@ -271,8 +291,7 @@ impl World<'_> {
     /// Radiance emitted by primitive `prim` at barycentrics `b` in direction `dir` (unit,
     /// leaving the surface): the front face only unless the material is two-sided.
     pub fn emission_toward(&self, prim: u32, b: Vec2, dir: Vec3) -> Vec3 {
-        let mesh = &self.scene.meshes[self.prims[prim as usize].mesh as usize];
-        let mat = &self.scene.materials[mesh.material as usize];
+        let mat = &self.scene.materials[self.prim_material[prim as usize] as usize];
         let t = &self.triangles[prim as usize];
         let front = (t.v1 - t.v0).cross(t.v2 - t.v0).dot(dir) > 0.0;
         if !(front || mat.emission_two_sided) {
