@@ -28,9 +28,11 @@ pub fn shade(b: &mut Batch) {
     let hits = &b.hits;
     let lanes = b.paths.iter_mut().zip(hits).zip(&b.numbers);
     for (i, ((path, hit), u)) in lanes.enumerate() {
-        // The texels of the path a few lanes on, asked for now so their misses overlap
-        // this path's work.
-        if let Some(Some(ahead)) = hits.get(i + PREFETCH_AHEAD) {
+        // The texels of the path a few lanes on (if its material has textures), asked for
+        // now so their misses overlap this path's work.
+        if let Some(Some(ahead)) = hits.get(i + PREFETCH_AHEAD)
+            && world.constant_material(ahead.material).is_none()
+        {
             let scene = world.scene;
             scene.materials[ahead.material as usize].prefetch(&scene.textures, &ahead.uv);
         }

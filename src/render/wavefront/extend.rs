@@ -8,18 +8,17 @@ use crate::render::world::World;
 
 /// The closest hit of each camera ray, into `hits`.
 pub fn trace(world: &World, rays: &[Ray], hits: &mut Vec<Option<SurfaceHit>>) {
-    hits.clear();
-    hits.extend(rays.iter().map(|r| world.intersect_surface(r, u32::MAX)));
+    super::pipeline::closest_hits(world, rays.len(), |i| (&rays[i], u32::MAX), hits);
 }
 
 /// Extend every live path.
 pub fn closest(b: &mut Batch) {
-    let world = b.world;
-    b.hits.clear();
-    b.hits.extend(
-        b.paths
-            .iter()
-            .map(|p| world.intersect_surface(&p.ray, p.skip)),
+    let paths = &b.paths;
+    super::pipeline::closest_hits(
+        b.world,
+        paths.len(),
+        |i| (&paths[i].ray, paths[i].skip),
+        &mut b.hits,
     );
 }
 

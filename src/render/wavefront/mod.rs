@@ -4,7 +4,8 @@
 //!
 //! 1. **camera** (`camera.rs`): camera rays for every pixel of the tile, extended together;
 //!    the first hits fill the intrinsic buffers and spawn the paths that estimate them;
-//! 2. **extend** (`extend.rs`): the closest hit of every live path's ray;
+//! 2. **extend** (`extend.rs`): the closest hit of every live path's ray, its surface data
+//!    built a few rays later, once `pipeline.rs` has had its chain of loads brought in;
 //! 3. **shade** (`bounce.rs`): emission found, a light sample and its shadow request, the
 //!    BSDF sample and Russian roulette, for every path that hit something, with the random
 //!    numbers of the whole stage drawn beforehand in SIMD lanes (`uniforms.rs`);
@@ -28,6 +29,7 @@ mod batch;
 mod bounce;
 mod camera;
 mod extend;
+mod pipeline;
 mod uniforms;
 
 use super::RenderSettings;
