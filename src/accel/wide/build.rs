@@ -42,18 +42,23 @@ pub fn build(triangles: &[Triangle]) -> (Vec<Node>, Vec<Packet>, usize) {
     let mut work = vec![(0usize, 0usize, 0usize)];
     while let Some((n2, slot, level)) = work.pop() {
         depth = depth.max(level);
+        // (lane, triangles) of the node's leaf children, packed together below.
+        let mut leaves = Vec::new();
         for (lane, c) in open(&bvh2, &counts, n2).into_iter().enumerate() {
             let b = &bvh2.nodes[c];
             set_bounds(&mut nodes[slot], lane, &b.aabb);
-            nodes[slot].child[lane] = if becomes_leaf(&bvh2, &counts, c) {
+            if becomes_leaf(&bvh2, &counts, c) {
                 let mut ids = Vec::new();
                 subtree_prims(&bvh2, c, &mut ids);
-                leaf(&mut packets, triangles, &ids)
+                leaves.push((lane, ids));
             } else {
                 nodes.push(empty);
                 work.push((c, nodes.len() - 1, level + 1));
-                (nodes.len() - 1) as u32
-            };
+                nodes[slot].child[lane] = (nodes.len() - 1) as u32;
+            }
+        }
+        for (lane, r) in pack_leaves(&mut packets, triangles, &leaves) {
+            nodes[slot].child[lane] = r;
         }
     }
     (nodes, packets, depth)
@@ -132,17 +137,53 @@ fn set_bounds(node: &mut Node, lane: usize, b: &Aabb) {
     }
 }
 
-/// Pack a leaf's triangles and return its reference.
-fn leaf(packets: &mut Vec<Packet>, triangles: &[Triangle], ids: &[u32]) -> u32 {
-    let first = packets.len();
-    for chunk in ids.chunks(8) {
-        packets.push(Packet::new(triangles, chunk));
+/// Pack the leaf children of one node (`(lane, triangles)`, at most eight triangles each)
+/// into new packets, several small leaves sharing one (first fit, largest first: a node's
+/// leaves then take fewer cache lines, and siblings hit by one ray come in together), and
+/// return each lane's leaf reference. A leaf's triangles keep their order, in consecutive
+/// lanes, so its candidates are the same and tested in the same order as alone.
+fn pack_leaves(
+    packets: &mut Vec<Packet>,
+    triangles: &[Triangle],
+    leaves: &[(usize, Vec<u32>)],
+) -> Vec<(usize, u32)> {
+    let mut order: Vec<usize> = (0..leaves.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(leaves[i].1.len()));
+    // Per new packet: its triangles so far.
+    let mut bins: Vec<Vec<u32>> = Vec::new();
+    let mut placed = vec![(0usize, 0usize); leaves.len()];
+    for i in order {
+        let ids = &leaves[i].1;
+        assert!(
+            (1..=8).contains(&ids.len()),
+            "wide BVH: a leaf of {} triangles",
+            ids.len()
+        );
+        let bin = match bins.iter().position(|b| b.len() + ids.len() <= 8) {
+            Some(b) => b,
+            None => {
+                bins.push(Vec::new());
+                bins.len() - 1
+            }
+        };
+        placed[i] = (bin, bins[bin].len());
+        bins[bin].extend_from_slice(ids);
     }
-    let n = packets.len() - first;
+    let first = packets.len();
     assert!(
-        (1..=8).contains(&n) && first < 1 << 28,
-        "wide BVH: a leaf of {} triangles at packet {first}",
-        ids.len()
+        first + bins.len() <= 1 << 25,
+        "wide BVH: more than 2^25 triangle packets"
     );
-    LEAF | ((first as u32) << 3) | (n as u32 - 1)
+    packets.extend(bins.iter().map(|ids| Packet::new(triangles, ids)));
+    leaves
+        .iter()
+        .zip(placed)
+        .map(|((lane, ids), (bin, start))| (*lane, leaf_ref(first + bin, start, ids.len())))
+        .collect()
+}
+
+/// A leaf reference: [`LEAF`] | packet << 6 | first lane << 3 | (lanes - 1).
+fn leaf_ref(packet: usize, start: usize, lanes: usize) -> u32 {
+    debug_assert!(start + lanes <= 8 && lanes >= 1);
+    LEAF | ((packet as u32) << 6) | ((start as u32) << 3) | (lanes as u32 - 1)
 }

@@ -17,14 +17,16 @@ use crate::math::simd::{Isa, Portable};
 use packet::Packet;
 use std::mem::MaybeUninit;
 
-/// Eight child boxes and their references.
+/// Eight child boxes and their references: 224 bytes, 32-byte aligned (at 64 they were
+/// padded to 256), four cache lines either way.
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(64))]
+#[repr(C, align(32))]
 pub struct Node {
     /// `[min x, min y, min z, max x, max y, max z]`, one lane per child; an empty slot has
     /// min = +inf and max = -inf, which no ray hits.
     pub bounds: [[f32; 8]; 6],
-    /// Per child: an inner node's index, or [`LEAF`] | first packet << 3 | (packets - 1).
+    /// Per child: an inner node's index, or [`LEAF`] | packet << 6 | first lane << 3 |
+    /// (lanes - 1): a leaf is a run of lanes of one packet, which sibling leaves may share.
     pub child: [u32; 8],
 }
 

@@ -60,48 +60,46 @@ fn boxes<S: F32x8>(node: &super::Node, r: &RayData<S>, tmax: f32) -> (u32, S) {
 }
 
 /// Ask for the cache lines of what a pushed child reference points at (an inner node's
-/// boxes, a leaf's first packet), so the misses of the siblings overlap instead of coming
-/// one after another when they are popped. No effect on results.
+/// boxes, a leaf's packet), so the misses of the siblings overlap instead of coming one
+/// after another when they are popped. No effect on results.
 #[inline(always)]
 fn prefetch(bvh: &WideBvh, child: u32) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        let (ptr, bytes) = if child & LEAF != 0 {
-            let first = ((child & !LEAF) >> 3) as usize;
-            match bvh.packets.get(first) {
-                Some(p) => (
-                    p as *const Packet as *const i8,
-                    std::mem::size_of::<Packet>(),
-                ),
-                None => return,
+        /// Lines at 64-byte steps from `ptr`: `n` of them cover an element of
+        /// 64 (n - 1) + 32 bytes at 32-byte alignment (a node: 224 bytes, four), or of 64 n
+        /// bytes at 64-byte alignment (a packet: 320 bytes, five).
+        #[inline(always)]
+        fn lines<const N: usize>(ptr: *const i8) {
+            for k in 0..N {
+                // SAFETY: a prefetch never faults; the address lies in the element's lines.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(ptr.wrapping_add(64 * k)) };
             }
-        } else {
-            match bvh.nodes.get(child as usize) {
-                Some(n) => (
-                    n as *const super::Node as *const i8,
-                    std::mem::size_of::<super::Node>(),
-                ),
-                None => return,
+        }
+        const _: () = assert!(std::mem::size_of::<super::Node>() <= 64 * 3 + 32);
+        const _: () = assert!(std::mem::size_of::<Packet>() == 64 * 5);
+        if child & LEAF != 0 {
+            if let Some(p) = bvh.packets.get(((child & !LEAF) >> 6) as usize) {
+                lines::<5>(p as *const Packet as *const i8);
             }
-        };
-        for off in (0..bytes).step_by(64) {
-            // SAFETY: a prefetch never faults, and the address lies inside the element.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(ptr.add(off)) };
+        } else if let Some(n) = bvh.nodes.get(child as usize) {
+            lines::<4>(n as *const super::Node as *const i8);
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = (bvh, child);
 }
 
-/// The packets of a leaf reference.
+/// The packet of a leaf reference and the lanes that are the leaf's.
 #[inline(always)]
-fn packets(bvh: &WideBvh, leaf: u32) -> &[Packet] {
-    let first = ((leaf & !LEAF) >> 3) as usize;
-    let n = (leaf & 7) as usize + 1;
-    debug_assert!(first + n <= bvh.packets.len());
-    // SAFETY: the build made every leaf reference from packets it pushed.
-    unsafe { bvh.packets.get_unchecked(first..first + n) }
+fn leaf(bvh: &WideBvh, leaf: u32) -> (&Packet, u32) {
+    let packet = ((leaf & !LEAF) >> 6) as usize;
+    let lanes = (leaf & 7) + 1;
+    let mask = ((1u32 << lanes) - 1) << ((leaf >> 3) & 7);
+    debug_assert!(packet < bvh.packets.len());
+    // SAFETY: the build made every leaf reference from a packet it pushed.
+    (unsafe { bvh.packets.get_unchecked(packet) }, mask)
 }
 
 /// The inner node a reference points at.
@@ -138,11 +136,10 @@ pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
             continue;
         }
         if node_ref & LEAF != 0 {
-            for p in packets(bvh, node_ref) {
-                let (mut mask, t, b1, b2) = packet::intersect(p, r.o, r.d, tmax);
-                if mask == 0 {
-                    continue;
-                }
+            let (p, lanes) = leaf(bvh, node_ref);
+            let (mask, t, b1, b2) = packet::intersect(p, r.o, r.d, tmax);
+            let mut mask = mask & lanes;
+            if mask != 0 {
                 let (t, b1, b2) = (t.to_array(), b1.to_array(), b2.to_array());
                 // Nearest candidate first; the first one accepted is the packet's closest.
                 while mask != 0 {
@@ -206,19 +203,19 @@ fn leaf_any<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
     tmax: f32,
     accept: &mut F,
 ) -> bool {
-    for p in packets(bvh, leaf) {
-        let (mut mask, _, b1, b2) = packet::intersect(p, r.o, r.d, tmax);
-        if mask == 0 {
-            continue;
+    let (p, lanes) = self::leaf(bvh, leaf);
+    let (mask, _, b1, b2) = packet::intersect(p, r.o, r.d, tmax);
+    let mut mask = mask & lanes;
+    if mask == 0 {
+        return false;
+    }
+    let (b1, b2) = (b1.to_array(), b2.to_array());
+    while mask != 0 {
+        let lane = mask.trailing_zeros() as usize;
+        if accept(p.prim[lane], b1[lane], b2[lane]) {
+            return true;
         }
-        let (b1, b2) = (b1.to_array(), b2.to_array());
-        while mask != 0 {
-            let lane = mask.trailing_zeros() as usize;
-            if accept(p.prim[lane], b1[lane], b2[lane]) {
-                return true;
-            }
-            mask &= mask - 1;
-        }
+        mask &= mask - 1;
     }
     false
 }
