@@ -2,8 +2,9 @@
 //! eight triangles chosen by its SAH collapse); each wide node then takes a binary node's
 //! subtree and opens the child of largest surface area until it has eight children (the
 //! greedy collapse of Wald et al. 2008, "Getting Rid of Packets"). A subtree of at most
-//! eight triangles becomes one leaf, a single packet: testing eight triangles costs one SIMD
-//! pass, the same as testing one.
+//! eight triangles becomes one leaf, a run of lanes of one triangle packet (testing eight
+//! triangles costs one SIMD pass, the same as testing one); the small leaves of a node share
+//! packets (`pack_leaves`), so they take fewer cache lines.
 
 use super::packet::Packet;
 use super::{EMPTY, LEAF, Node};
