@@ -60,7 +60,7 @@ pub fn hash_combine_mixed<U: U32s>(seed: U, mix: U, v: U) -> U {
 /// A u32 mapped to [0, 1): the top 24 bits, so the result is never 1.0.
 #[inline]
 pub fn u32_to_unit(x: u32) -> f32 {
-    (x >> 8) as f32 * (1.0 / 16_777_216.0)
+    (x >> 8) as f32 * crate::math::simd::UNIT_24
 }
 
 /// Which stream a [`Sampler`] draws.

@@ -5,8 +5,10 @@ use glam::Vec3;
 
 use crate::channels::{NX, off};
 
-/// The first-hit record of one camera sample.
+/// The first-hit record of one camera sample. Its fields are the record's channels in
+/// record order, all f32, and `repr(C)` lays them out as that array ([`XSample::as_array`]).
 #[derive(Clone, Copy, Debug, Default)]
+#[repr(C)]
 pub struct XSample {
     pub n_cam: Vec3,
     pub n_world: Vec3,
@@ -35,7 +37,21 @@ pub struct XSample {
     pub lt: Vec3,
 }
 
+// The layout `as_array` relies on: NX floats, no padding (glam's Vec3 is `repr(C)`, 3 f32).
+const _: () =
+    assert!(std::mem::size_of::<XSample>() == NX * 4 && std::mem::align_of::<XSample>() == 4);
+
 impl XSample {
+    /// The record as its channel array, without a copy (the accumulation reads it so).
+    #[inline]
+    pub fn as_array(&self) -> &[f32; NX] {
+        // SAFETY: repr(C) with only f32 fields (Vec3 = 3 f32), NX * 4 bytes and align 4 as
+        // asserted above, so the struct is exactly an [f32; NX]; the field order is the
+        // record order (checked against `to_array` by the test below).
+        unsafe { &*(self as *const XSample as *const [f32; NX]) }
+    }
+
+    /// The record as its channel array, field by field through `channels::off`.
     pub fn to_array(&self) -> [f32; NX] {
         let mut a = [0.0; NX];
         let mut put3 = |o: usize, v: Vec3| a[o..o + 3].copy_from_slice(&v.to_array());
@@ -85,5 +101,46 @@ impl SampleRecord {
             miss_le: le,
             x: XSample::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `as_array` (the layout) puts every field where `to_array` (the channel offsets) does.
+    #[test]
+    fn layout_is_the_record_order() {
+        let mut x = XSample::default();
+        let mut k = 0.0;
+        let mut next = || {
+            k += 1.0;
+            k
+        };
+        let mut v3 = || Vec3::new(next(), next(), next());
+        (x.n_cam, x.n_world) = (v3(), v3());
+        (x.albedo, x.le, x.e, x.s1, x.s2, x.q, x.b) = (v3(), v3(), v3(), v3(), v3(), v3(), v3());
+        (x.lm, x.ld, x.ls, x.lt) = (v3(), v3(), v3(), v3());
+        for f in [
+            &mut x.depth,
+            &mut x.dist,
+            &mut x.roughness,
+            &mut x.metallic,
+            &mut x.transparency,
+            &mut x.ior,
+            &mut x.ks,
+            &mut x.ksm,
+        ] {
+            *f = next();
+        }
+        let a = x.to_array();
+        let mut seen = a.to_vec();
+        seen.sort_by(f32::total_cmp);
+        assert_eq!(
+            seen,
+            (1..=NX).map(|i| i as f32).collect::<Vec<_>>(),
+            "every field set once"
+        );
+        assert_eq!(x.as_array(), &a);
     }
 }

@@ -8,6 +8,7 @@
 //! dropped from every buffer at once.
 
 use crate::channels::{N_SURFACE, NX, off};
+use crate::math::simd::Isa;
 use crate::render::buffers::SampleRecord;
 
 #[derive(Clone, Copy, Debug)]
@@ -41,32 +42,20 @@ impl PixelAccum {
     /// `with_x = false` accumulates the beauty only (the buffers are not being estimated).
     #[inline]
     pub fn add(&mut self, r: &SampleRecord, with_x: bool) -> bool {
-        let x = if with_x { r.x.to_array() } else { [0.0; NX] };
-        // Every value tested, without an early exit, so that the test vectorises.
-        let x_finite = x.iter().fold(true, |ok, v| ok & v.is_finite());
-        if !(r.beauty.is_finite() && r.miss_le.is_finite() && x_finite) {
-            self.dropped += 1;
-            return false;
+        self.add_with(r, with_x, Isa::detect())
+    }
+
+    /// [`add`](Self::add) with the instruction set for the conversions and sums (AVX2 does
+    /// four channels per instruction where SSE2 does two; the same IEEE operations, in the
+    /// same order, so the same bits).
+    #[inline]
+    pub fn add_with(&mut self, r: &SampleRecord, with_x: bool, isa: Isa) -> bool {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: Isa::Avx2 is only detected on CPUs with AVX2.
+            Isa::Avx2 => unsafe { add_avx2(self, r, with_x) },
+            _ => add_plain(self, r, with_x),
         }
-        self.n += 1;
-        for c in 0..3 {
-            let v = r.beauty[c] as f64;
-            self.sum[c] += v;
-            self.sq[c] += v * v;
-        }
-        if r.hit {
-            self.hits += 1;
-            if with_x {
-                for (a, v) in self.x.iter_mut().zip(x) {
-                    *a += v as f64;
-                }
-            }
-        } else {
-            for c in 0..3 {
-                self.miss_le[c] += r.miss_le[c] as f64;
-            }
-        }
-        true
     }
 
     pub fn mean(&self) -> [f32; 3] {
@@ -130,6 +119,42 @@ impl PixelAccum {
             self.hits as f32 / self.n as f32
         }
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn add_avx2(acc: &mut PixelAccum, r: &SampleRecord, with_x: bool) -> bool {
+    add_plain(acc, r, with_x)
+}
+
+#[inline(always)]
+fn add_plain(acc: &mut PixelAccum, r: &SampleRecord, with_x: bool) -> bool {
+    let x = r.x.as_array();
+    // Every value tested, without an early exit, so that the test vectorises.
+    let x_finite = !with_x || x.iter().fold(true, |ok, v| ok & v.is_finite());
+    if !(r.beauty.is_finite() && r.miss_le.is_finite() && x_finite) {
+        acc.dropped += 1;
+        return false;
+    }
+    acc.n += 1;
+    for c in 0..3 {
+        let v = r.beauty[c] as f64;
+        acc.sum[c] += v;
+        acc.sq[c] += v * v;
+    }
+    if r.hit {
+        acc.hits += 1;
+        if with_x {
+            for (a, &v) in acc.x.iter_mut().zip(x) {
+                *a += v as f64;
+            }
+        }
+    } else {
+        for c in 0..3 {
+            acc.miss_le[c] += r.miss_le[c] as f64;
+        }
+    }
+    true
 }
 
 /// The accumulators of one view.

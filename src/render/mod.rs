@@ -150,6 +150,7 @@ pub fn render_pass(
         return wavefront::render_pass(world, rays, settings, film, s0, s1, progress);
     }
     let ps = settings.path_settings();
+    let isa = crate::math::simd::Isa::detect();
     let w = film.width as usize;
     film.pixels
         .par_chunks_mut(w)
@@ -190,7 +191,7 @@ pub fn render_pass(
                             ..Default::default()
                         },
                     };
-                    acc.add(&rec, settings.want_x);
+                    acc.add_with(&rec, settings.want_x, isa);
                 }
             }
             progress(1);

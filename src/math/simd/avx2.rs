@@ -152,4 +152,14 @@ unsafe impl U32s for Avx2U {
             Avx2U(_mm256_shuffle_epi8(bytes, swap))
         }
     }
+    #[inline(always)]
+    fn store_unit(self, a: &mut [f32]) {
+        assert!(a.len() >= 8);
+        unsafe {
+            // The shifted lanes are below 2^24: their signed conversion is exact.
+            let f = _mm256_cvtepi32_ps(_mm256_srli_epi32::<8>(self.0));
+            let v = _mm256_mul_ps(f, _mm256_set1_ps(super::UNIT_24));
+            _mm256_storeu_ps(a.as_mut_ptr(), v)
+        }
+    }
 }

@@ -91,6 +91,9 @@ pub unsafe trait U32s: Copy {
     fn shr<const N: i32>(self) -> Self;
     fn shl<const N: i32>(self) -> Self;
     fn reverse_bits(self) -> Self;
+    /// Store each lane's top 24 bits as a float in [0, 1), `(v >> 8) as f32 * 2^-24`
+    /// (exact: a 24-bit integer and a power of two), into a slice of at least `LANES`.
+    fn store_unit(self, a: &mut [f32]);
 }
 
 // SAFETY: plain Rust.
@@ -136,7 +139,14 @@ unsafe impl U32s for u32 {
     fn reverse_bits(self) -> Self {
         u32::reverse_bits(self)
     }
+    #[inline(always)]
+    fn store_unit(self, a: &mut [f32]) {
+        a[0] = (self >> 8) as f32 * UNIT_24;
+    }
 }
+
+/// 2^-24: the step of the floats [`U32s::store_unit`] makes.
+pub const UNIT_24: f32 = 1.0 / 16_777_216.0;
 
 /// `a x b`, componentwise over lanes, in glam's order of operations (so a lane gives the bits
 /// `glam::Vec3::cross` gives).
@@ -253,14 +263,27 @@ mod tests {
         }
         let scalar = run::<u32>(&a, &b);
         assert_eq!(run::<PortableU>(&a, &b), scalar);
+        // The unit floats: the top 24 bits over 2^24, exactly.
+        fn units<U: U32s>(a: &[u32; 8]) -> [u32; 8] {
+            let mut out = [0.0f32; 8];
+            for l in (0..8).step_by(U::LANES) {
+                U::load(&a[l..]).store_unit(&mut out[l..]);
+            }
+            out.map(f32::to_bits)
+        }
+        let unit = units::<u32>(&a);
+        for (x, u) in a.iter().zip(unit) {
+            assert_eq!(f32::from_bits(u) as f64, (x >> 8) as f64 / 16_777_216.0);
+        }
+        assert_eq!(units::<PortableU>(&a), unit);
         #[cfg(target_arch = "x86_64")]
         if Isa::detect() == Isa::Avx2 {
             #[target_feature(enable = "avx2,fma")]
-            fn avx(a: &[u32; 8], b: &[u32; 8]) -> Vec<u32> {
-                run::<Avx2U>(a, b)
+            fn avx(a: &[u32; 8], b: &[u32; 8]) -> (Vec<u32>, [u32; 8]) {
+                (run::<Avx2U>(a, b), units::<Avx2U>(a))
             }
             // SAFETY: AVX2 and FMA were detected.
-            assert_eq!(unsafe { avx(&a, &b) }, scalar);
+            assert_eq!(unsafe { avx(&a, &b) }, (scalar, unit));
         }
     }
 }

@@ -145,4 +145,9 @@ unsafe impl U32s for PortableU {
     fn reverse_bits(self) -> Self {
         PortableU(self.0.map(u32::reverse_bits))
     }
+    #[inline(always)]
+    fn store_unit(self, a: &mut [f32]) {
+        let v = self.0.map(|x| (x >> 8) as f32 * super::UNIT_24);
+        a[..8].copy_from_slice(&v);
+    }
 }

@@ -9,6 +9,7 @@ use crate::math::sampler::Sampler;
 use crate::render::RenderSettings;
 use crate::render::buffers::SampleRecord;
 use crate::render::camera::RayGen;
+use crate::render::film::PixelAccum;
 use crate::render::nee::LightRay;
 use crate::render::path::{PathSettings, Prev, Walk};
 use crate::render::surface::SurfaceHit;
@@ -109,14 +110,10 @@ pub struct Batch<'w, 's> {
     /// The closest hit of each path's ray (filled by the extend stage).
     pub hits: Vec<Option<SurfaceHit>>,
     pub shadows: Vec<ShadowReq>,
-    /// Each live path's random numbers for the current bounce.
-    pub numbers: Vec<super::uniforms::Bounce>,
     /// The SIMD instruction set the stages use.
     pub isa: crate::math::simd::Isa,
-    records: Vec<SampleRecord>,
-    /// The camera stage's samplers, numbers and rays.
+    /// The camera stage's samplers and rays.
     pub cam_samplers: Vec<Sampler>,
-    pub cam_numbers: Vec<super::uniforms::Camera>,
     pub cam_rays: Vec<Ray>,
     /// The random-number stage's lanes (sampler states in, raw numbers out).
     pub lanes: super::uniforms::Lanes,
@@ -130,10 +127,7 @@ struct Scratch {
     paths: Vec<PathState>,
     hits: Vec<Option<SurfaceHit>>,
     shadows: Vec<ShadowReq>,
-    numbers: Vec<super::uniforms::Bounce>,
-    records: Vec<SampleRecord>,
     cam_samplers: Vec<Sampler>,
-    cam_numbers: Vec<super::uniforms::Camera>,
     cam_rays: Vec<Ray>,
     lanes: super::uniforms::Lanes,
 }
@@ -155,19 +149,17 @@ impl<'w, 's> Batch<'w, 's> {
             paths: sc.paths,
             hits: sc.hits,
             shadows: sc.shadows,
-            numbers: sc.numbers,
             isa: crate::math::simd::Isa::detect(),
-            records: sc.records,
             cam_samplers: sc.cam_samplers,
-            cam_numbers: sc.cam_numbers,
             cam_rays: sc.cam_rays,
             lanes: sc.lanes,
         }
     }
 
-    /// Sample `s` of the `n` pixels from `first` on: their records, in pixel order.
-    pub fn run(&mut self, first: u32, n: usize, s: u32) -> &[SampleRecord] {
-        camera::first_hits(self, first, n, s);
+    /// Sample `s` of the pixels from `first` on, added to their accumulators `pixels` (in
+    /// pixel order) straight from the batch's camera samples.
+    pub fn run(&mut self, first: u32, pixels: &mut [PixelAccum], s: u32) {
+        camera::first_hits(self, first, pixels.len(), s);
         extend::shadows(self);
         while !self.paths.is_empty() {
             extend::closest(self);
@@ -175,17 +167,16 @@ impl<'w, 's> Batch<'w, 's> {
             extend::shadows(self);
             self.retire();
         }
-        self.records.clear();
-        for cam in self.cams.drain(..) {
-            let mut rec = cam.rec;
-            if let Some(w) = cam.weights {
+        let with_x = self.settings.want_x;
+        for (cam, acc) in self.cams.iter_mut().zip(pixels) {
+            let rec = &mut cam.rec;
+            if let Some(w) = &cam.weights {
                 let x = &mut rec.x;
                 [x.ld, x.ls, x.lt] = w.split(x.e, x.s1, x.s2, x.q);
                 rec.beauty = x.le + x.ld + x.ls + x.lt;
             }
-            self.records.push(rec);
+            acc.add_with(rec, with_x, self.isa);
         }
-        &self.records
     }
 
     /// Hand the radiance of every finished path to its camera sample (and start the mirror
@@ -232,10 +223,7 @@ impl Drop for Batch<'_, '_> {
             paths: take(&mut self.paths),
             hits: take(&mut self.hits),
             shadows: take(&mut self.shadows),
-            numbers: take(&mut self.numbers),
-            records: take(&mut self.records),
             cam_samplers: take(&mut self.cam_samplers),
-            cam_numbers: take(&mut self.cam_numbers),
             cam_rays: take(&mut self.cam_rays),
             lanes: take(&mut self.lanes),
         };

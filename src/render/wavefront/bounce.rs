@@ -18,16 +18,11 @@ const PREFETCH_AHEAD: usize = 4;
 pub fn shade(b: &mut Batch) {
     let (world, s) = (b.world, b.ps);
     let samplers = b.paths.iter().map(|p| &p.sampler);
-    uniforms::bounce_numbers(
-        b.settings.sampler,
-        samplers,
-        b.isa,
-        &mut b.lanes,
-        &mut b.numbers,
-    );
+    uniforms::bounce_numbers(b.settings.sampler, samplers, b.isa, &mut b.lanes);
+    let numbers = b.lanes.numbers();
     let hits = &b.hits;
-    let lanes = b.paths.iter_mut().zip(hits).zip(&b.numbers);
-    for (i, ((path, hit), u)) in lanes.enumerate() {
+    for (i, (path, hit)) in b.paths.iter_mut().zip(hits).enumerate() {
+        let u = |c: usize| numbers.at(i, c);
         // The texels of the path a few lanes on (if its material has textures), asked for
         // now so their misses overlap this path's work.
         if let Some(Some(ahead)) = hits.get(i + PREFETCH_AHEAD)
@@ -65,10 +60,10 @@ pub fn shade(b: &mut Batch) {
         // stage's batch.
         let (first, u_bsdf) = if !at_limit {
             path.sampler.skip(3);
-            let first = (u[0], Vec2::new(u[1], u[2]));
-            (Some(first), [u[3], u[4], u[5], u[6]])
+            let first = (u(0), Vec2::new(u(1), u(2)));
+            (Some(first), [u(3), u(4), u(5), u(6)])
         } else {
-            (None, [u[0], u[1], u[2], u[3]])
+            (None, [u(0), u(1), u(2), u(3)])
         };
         path.sampler.skip(4);
         if let Some(first) = first {

@@ -21,25 +21,19 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
     // Camera rays, with every sample's numbers for the camera stage drawn in SIMD lanes (in
     // the batch's buffers, handed back at the end).
     let mut samplers = std::mem::take(&mut b.cam_samplers);
-    let mut numbers = std::mem::take(&mut b.cam_numbers);
     let mut rays = std::mem::take(&mut b.cam_rays);
     let mut hits = std::mem::take(&mut b.hits);
     samplers.clear();
     samplers.extend((0..n as u32).map(|k| Sampler::with_kind(set.sampler, set.seed, first + k, s)));
-    uniforms::camera_numbers(
-        set.sampler,
-        samplers.iter(),
-        b.isa,
-        &mut b.lanes,
-        &mut numbers,
-    );
+    uniforms::camera_numbers(set.sampler, samplers.iter(), b.isa, &mut b.lanes);
+    let numbers = b.lanes.numbers();
     rays.clear();
-    rays.extend((0..n as u32).zip(&numbers).map(|(k, u)| {
-        let pixel = first + k;
+    rays.extend((0..n).map(|k| {
+        let pixel = first + k as u32;
         let (ox, oy) = if set.pixel_center {
             (0.5, 0.5)
         } else {
-            (u[0], u[1])
+            (numbers.at(k, 0), numbers.at(k, 1))
         };
         b.rays.ray((pixel % w) as f32 + ox, (pixel / w) as f32 + oy)
     }));
@@ -47,11 +41,12 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
     // First hits.
     b.cams.clear();
     let (world, ps, to_camera) = (b.world, b.ps, &b.rays.camera_from_world);
-    let lanes = rays.iter().zip(&hits).zip(&samplers).zip(&numbers);
-    for (k, (((&ray, hit), sampler), u)) in lanes.enumerate() {
+    let lanes = rays.iter().zip(&hits).zip(&samplers);
+    for (k, ((&ray, hit), sampler)) in lanes.enumerate() {
         let mut sampler = sampler.clone();
         sampler.skip(2);
-        let u = &u[2..];
+        // The first hit's bounce numbers (after the two of the jitter).
+        let u = |c: usize| numbers.at(k, 2 + c);
         let ci = k as u32;
         let b_sampler = || Sampler::with_kind(set.sampler, set.seed ^ B_STREAM, first + ci, s);
         let Some(hit) = *hit else {
@@ -101,8 +96,8 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
             if !at_limit {
                 sampler.skip(3);
             }
-            let first = (!at_limit).then(|| (u[0], Vec2::new(u[1], u[2])));
-            let u = if at_limit { &u[..4] } else { &u[3..] };
+            let first = (!at_limit).then(|| (u(0), Vec2::new(u(1), u(2))));
+            let c = if at_limit { 0 } else { 3 };
             sampler.skip(4);
             if let Some(first) = first {
                 let shadows = &mut b.shadows;
@@ -111,7 +106,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
                     shadows.push(ShadowReq { target, light });
                 });
             }
-            let (u_lobe, u) = (u[0], Vec2::new(u[1], u[2]));
+            let (u_lobe, u) = (u(c), Vec2::new(u(c + 1), u(c + 2)));
             let sampled = sh
                 .sample(u_lobe, u)
                 .filter(|(_, bs)| !at_limit || crosses_pane(bs));
@@ -169,7 +164,6 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
         b.cams.push(cam);
     }
     b.cam_samplers = samplers;
-    b.cam_numbers = numbers;
     b.cam_rays = rays;
     b.hits = hits;
 }

@@ -61,10 +61,7 @@ pub fn render_pass(
             let first = (tile * rows * w) as u32;
             let mut b = batch::Batch::new(world, rays, settings);
             for s in s0..s1 {
-                let recs = b.run(first, pixels.len(), s);
-                for (acc, rec) in pixels.iter_mut().zip(recs) {
-                    acc.add(rec, settings.want_x);
-                }
+                b.run(first, pixels, s);
             }
             progress((pixels.len() / w) as u64);
         });
