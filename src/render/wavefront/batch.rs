@@ -57,7 +57,6 @@ pub struct PathState {
     pub prev: Prev,
     /// Radiance gathered so far.
     pub l: Vec3,
-    pub alive: bool,
 }
 
 impl PathState {
@@ -79,7 +78,6 @@ impl PathState {
             walk: Walk::new(depth),
             prev,
             l: Vec3::ZERO,
-            alive: true,
         }
     }
 }
@@ -110,6 +108,8 @@ pub struct Batch<'w, 's> {
     /// The closest hit of each path's ray (filled by the extend stage).
     pub hits: Vec<Option<SurfaceHit>>,
     pub shadows: Vec<ShadowReq>,
+    /// The paths that ended in the current shade stage, by index, ascending.
+    pub dead: Vec<u32>,
     /// The SIMD instruction set the stages use.
     pub isa: crate::math::simd::Isa,
     /// The camera stage's samplers and rays.
@@ -127,6 +127,7 @@ struct Scratch {
     paths: Vec<PathState>,
     hits: Vec<Option<SurfaceHit>>,
     shadows: Vec<ShadowReq>,
+    dead: Vec<u32>,
     cam_samplers: Vec<Sampler>,
     cam_rays: Vec<Ray>,
     lanes: super::uniforms::Lanes,
@@ -149,6 +150,7 @@ impl<'w, 's> Batch<'w, 's> {
             paths: sc.paths,
             hits: sc.hits,
             shadows: sc.shadows,
+            dead: sc.dead,
             isa: crate::math::simd::Isa::detect(),
             cam_samplers: sc.cam_samplers,
             cam_rays: sc.cam_rays,
@@ -182,13 +184,12 @@ impl<'w, 's> Batch<'w, 's> {
     /// Hand the radiance of every finished path to its camera sample (and start the mirror
     /// path a finished B path was holding back), then drop them from the batch.
     fn retire(&mut self) {
-        let mut i = 0;
-        while i < self.paths.len() {
-            if self.paths[i].alive {
-                i += 1;
-                continue;
-            }
-            let p = self.paths.swap_remove(i);
+        // From the last dead path down, so that each swap_remove moves a live path into the
+        // gap (every dead path after it is already gone); only the dead paths are touched.
+        // The order of the paths left decides no value: each accumulates only its own
+        // radiance, and each camera sample's buffers get one add per path role.
+        while let Some(i) = self.dead.pop() {
+            let p = self.paths.swap_remove(i as usize);
             let cam = &mut self.cams[p.cam as usize];
             let l = p.l;
             match p.role {
@@ -223,6 +224,7 @@ impl Drop for Batch<'_, '_> {
             paths: take(&mut self.paths),
             hits: take(&mut self.hits),
             shadows: take(&mut self.shadows),
+            dead: take(&mut self.dead),
             cam_samplers: take(&mut self.cam_samplers),
             cam_rays: take(&mut self.cam_rays),
             lanes: take(&mut self.lanes),
@@ -230,6 +232,7 @@ impl Drop for Batch<'_, '_> {
         sc.cams.clear();
         sc.paths.clear();
         sc.shadows.clear();
+        sc.dead.clear();
         SCRATCH.set(sc);
     }
 }

@@ -4,15 +4,12 @@
 //! ray), and the first half of next-event estimation that it shares with the camera stage.
 
 use super::batch::{Batch, ShadowReq, Target};
-use super::uniforms;
+use super::{PREFETCH_AHEAD, uniforms};
 use crate::accel::Ray;
 use crate::render::nee::light_requests;
 use crate::render::path::{Prev, crosses_pane, emission_weight};
 use crate::render::surface::Shading;
 use glam::{Vec2, Vec3};
-
-/// How many paths ahead the shade stage asks for texels.
-const PREFETCH_AHEAD: usize = 4;
 
 /// One bounce of every live path whose ray has been extended.
 pub fn shade(b: &mut Batch) {
@@ -20,7 +17,7 @@ pub fn shade(b: &mut Batch) {
     let samplers = b.paths.iter().map(|p| &p.sampler);
     uniforms::bounce_numbers(b.settings.sampler, samplers, b.isa, &mut b.lanes);
     let numbers = b.lanes.numbers();
-    let hits = &b.hits;
+    let (hits, dead) = (&b.hits, &mut b.dead);
     for (i, (path, hit)) in b.paths.iter_mut().zip(hits).enumerate() {
         let u = |c: usize| numbers.at(i, c);
         // The texels of the path a few lanes on (if its material has textures), asked for
@@ -41,7 +38,7 @@ pub fn shade(b: &mut Batch) {
                         .lights
                         .escaped_radiance_mis(ray.dir, Some((&ctx, pdf))),
                 };
-            path.alive = false;
+            dead.push(i as u32);
             continue;
         };
         let wo = -path.ray.dir;
@@ -52,7 +49,7 @@ pub fn shade(b: &mut Batch) {
         // At the depth limit only a pane crossing (not a bounce) may continue the path.
         let at_limit = path.walk.depth >= s.max_depth;
         if sh.absorbing || (at_limit && !sh.can_cross()) {
-            path.alive = false;
+            dead.push(i as u32);
             continue;
         }
         // Light sampling: the first group's numbers at dimensions d..d+3, the BSDF sample's
@@ -80,11 +77,11 @@ pub fn shade(b: &mut Batch) {
         // BSDF sampling.
         let (u_lobe, u, u_rr) = (u_bsdf[0], Vec2::new(u_bsdf[1], u_bsdf[2]), u_bsdf[3]);
         let Some((wi, bs)) = sh.sample(u_lobe, u) else {
-            path.alive = false;
+            dead.push(i as u32);
             continue;
         };
         if at_limit && !crosses_pane(&bs) {
-            path.alive = false;
+            dead.push(i as u32);
             continue;
         }
         // MIS state: panes multiply the density of the last non-delta vertex.
@@ -101,7 +98,7 @@ pub fn shade(b: &mut Batch) {
             },
         };
         if !path.walk.advance(&bs, u_rr, s.rr_depth) {
-            path.alive = false;
+            dead.push(i as u32);
             continue;
         }
         path.ray = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
