@@ -43,8 +43,11 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
     let (world, ps, to_camera) = (b.world, b.ps, &b.rays.camera_from_world);
     let lanes = rays.iter().zip(&hits).zip(&samplers);
     for (k, ((&ray, hit), sampler)) in lanes.enumerate() {
-        // The texels of the hit a few samples on, asked for now (as in the shade stage).
-        if let Some(Some(ahead)) = hits.get(k + PREFETCH_AHEAD) {
+        // The texels of the hit a few samples on (if its material has textures), asked for
+        // now (as in the shade stage).
+        if let Some(Some(ahead)) = hits.get(k + PREFETCH_AHEAD)
+            && world.constant_material(ahead.material).is_none()
+        {
             let scene = world.scene;
             scene.materials[ahead.material as usize].prefetch(&scene.textures, &ahead.uv);
         }
