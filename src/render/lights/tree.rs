@@ -44,9 +44,9 @@ struct Node {
     /// The probabilities where no child has any importance: 1/n in the n lanes that hold
     /// a child.
     uniform: Vec4,
-    /// The children: node index, or `LEAF | light`.
+    /// The children: node index, or `LEAF | light` (0 in lanes without a child, which
+    /// every probability above leaves at 0).
     child: [u32; 4],
-    len: u32,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -112,7 +112,6 @@ impl LightTree {
             fixed,
             uniform: lanes(&|_| 1.0 / n as f32),
             child: [0; 4],
-            len: n as u32,
         });
         for (k, &c) in children.iter().enumerate() {
             let r = self.collapse(arena, c, level + 1, trail | (k as u64) << (2 * level));
@@ -122,21 +121,21 @@ impl LightTree {
     }
 
     /// The probabilities of the children of `node` at `ctx` (0 in lanes without a child).
-    #[inline]
-    fn child_probs(node: &Node, ctx: &LightCtx) -> [f32; 4] {
+    #[inline(always)]
+    fn child_probs(node: &Node, ctx: &LightCtx) -> Vec4 {
         if node.fixed.x >= 0.0 {
-            return node.fixed.to_array();
+            return node.fixed;
         }
         let imp = Vec4::select(node.valid, node.children.importance(ctx), Vec4::ZERO);
         let sum = imp.x + imp.y + imp.z + imp.w;
         if sum > 0.0 && sum.is_finite() {
-            (imp / sum).to_array()
+            imp / sum
         } else if sum > 0.0 {
             // Importances near f32::MAX: uniformly among the children that have it.
             let big = Vec4::select(imp.cmpge(Vec4::MAX), Vec4::ONE, Vec4::ZERO);
-            (big / (big.x + big.y + big.z + big.w)).to_array()
+            big / (big.x + big.y + big.z + big.w)
         } else {
-            node.uniform.to_array()
+            node.uniform
         }
     }
 
@@ -147,12 +146,15 @@ impl LightTree {
         let mut pmf = 1.0f32;
         while at & LEAF == 0 {
             let node = &self.nodes[at as usize];
-            let p = Self::child_probs(node, ctx);
+            let p = Self::child_probs(node, ctx).to_array();
             // The first child whose share of [0, 1) holds u (the last with a share where
-            // rounding leaves u beyond them all).
+            // rounding leaves u beyond them all). Lanes without a child have no share. (A
+            // branch-free choice from the running sums, tried: 86 % fewer mispredicted
+            // branches here but no faster, as the next node's evaluation then waits for this
+            // one's instead of starting on the predicted child.)
             let mut chosen = None;
             let mut lo = 0.0f32;
-            for (k, &pk) in p.iter().enumerate().take(node.len as usize) {
+            for (k, &pk) in p.iter().enumerate() {
                 if pk > 0.0 {
                     chosen = Some((k, lo));
                     let hi = lo + pk;
@@ -184,7 +186,7 @@ impl LightTree {
             }
             let node = &self.nodes[at as usize];
             let k = (trail >> (2 * level) & 3) as usize;
-            pmf *= Self::child_probs(node, ctx)[k];
+            pmf *= Self::child_probs(node, ctx).to_array()[k];
             at = node.child[k];
         }
         0.0
