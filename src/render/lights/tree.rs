@@ -58,6 +58,10 @@ pub struct LightTree {
     /// Per light: its path from the root, two bits a level (bits 2k..2k+1 = the child
     /// taken at level k).
     trail: Vec<u64>,
+    /// The CPU has AVX: the walks run in VEX-encoded code (three-operand forms, blends),
+    /// the same IEEE operations in the same order (no fused multiply-add), so the same bits.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+    avx: bool,
 }
 
 impl LightTree {
@@ -67,6 +71,7 @@ impl LightTree {
             nodes: Vec::new(),
             root: None,
             trail: vec![0; lights.len()],
+            avx: has_avx(),
         };
         if !lights.is_empty() {
             let mut items: Vec<u32> = (0..lights.len() as u32).collect();
@@ -141,7 +146,23 @@ impl LightTree {
 
     /// Choose a light for the receiver `ctx` with the uniform number `u`: (light, probability).
     #[inline]
-    pub fn sample(&self, ctx: &LightCtx, mut u: f32) -> Option<(u32, f32)> {
+    pub fn sample(&self, ctx: &LightCtx, u: f32) -> Option<(u32, f32)> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where the CPU has AVX.
+            return unsafe { self.sample_avx(ctx, u) };
+        }
+        self.sample_walk(ctx, u)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn sample_avx(&self, ctx: &LightCtx, u: f32) -> Option<(u32, f32)> {
+        self.sample_walk(ctx, u)
+    }
+
+    #[inline(always)]
+    fn sample_walk(&self, ctx: &LightCtx, mut u: f32) -> Option<(u32, f32)> {
         let mut at = self.root?;
         let mut pmf = 1.0f32;
         while at & LEAF == 0 {
@@ -175,6 +196,22 @@ impl LightTree {
     /// Probability that [`LightTree::sample`] chooses `light` at `ctx`.
     #[inline]
     pub fn pmf(&self, ctx: &LightCtx, light: u32) -> f32 {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where the CPU has AVX.
+            return unsafe { self.pmf_avx(ctx, light) };
+        }
+        self.pmf_walk(ctx, light)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn pmf_avx(&self, ctx: &LightCtx, light: u32) -> f32 {
+        self.pmf_walk(ctx, light)
+    }
+
+    #[inline(always)]
+    fn pmf_walk(&self, ctx: &LightCtx, light: u32) -> f32 {
         let (Some(&trail), Some(mut at)) = (self.trail.get(light as usize), self.root) else {
             return 0.0;
         };
@@ -194,6 +231,17 @@ impl LightTree {
 }
 
 const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
+
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
 
 #[cfg(test)]
 mod tests {
@@ -347,6 +395,59 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn avx_walks_give_the_portable_bits() {
+        // Receivers and lights where some clusters have no importance, some a tiny one.
+        let lights: Vec<LightBounds> = (0..53)
+            .map(|i| {
+                let f = i as f32;
+                let p = Vec3::new((f * 0.9).sin() * 3.0, (f * 0.4).cos(), (i % 4) as f32);
+                LightBounds {
+                    lo: p - 0.1 * (i % 3) as f32,
+                    hi: p + 0.1,
+                    axis: Vec3::new((f * 0.3).cos(), 1.0, (f * 0.5).sin()).normalize(),
+                    theta_o: 0.2 * (i % 4) as f32,
+                    theta_e: 0.4 + 0.2 * (i % 6) as f32,
+                    phi: 0.5 + (i % 9) as f32,
+                    two_sided: i % 7 == 0,
+                }
+            })
+            .collect();
+        let mut tree = LightTree::build(&lights);
+        if !has_avx() {
+            eprintln!("no AVX on this CPU: only the portable walk runs");
+        }
+        let mut state = 99u64;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut lit = 0;
+        for _ in 0..20_000 {
+            let ctx = LightCtx {
+                p: Vec3::new(rnd() * 8.0 - 4.0, rnd() * 3.0 - 1.5, rnd() * 5.0 - 1.0),
+                n: Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5)
+                    .try_normalize()
+                    .unwrap_or(Vec3::Y),
+                transmits: rnd() < 0.3,
+            };
+            let (u, l) = (rnd() * ONE_MINUS_EPS, (rnd() * 53.0) as u32);
+            tree.avx = has_avx();
+            let (s1, p1) = (tree.sample(&ctx, u), tree.pmf(&ctx, l));
+            tree.avx = false;
+            let (s0, p0) = (tree.sample(&ctx, u), tree.pmf(&ctx, l));
+            assert_eq!(
+                s1.map(|(l, p)| (l, p.to_bits())),
+                s0.map(|(l, p)| (l, p.to_bits()))
+            );
+            assert_eq!(p1.to_bits(), p0.to_bits(), "{ctx:?} light {l}");
+            lit += (p0 > 0.0) as usize;
+        }
+        assert!(lit > 5_000, "too few receivers that light {lit}");
     }
 
     #[test]
