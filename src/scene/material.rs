@@ -123,16 +123,7 @@ pub struct SurfacePoint {
 impl Material {
     /// No texture at all: the material evaluates to the same numbers everywhere.
     pub fn is_untextured(&self) -> bool {
-        [
-            &self.base_color_tex,
-            &self.metallic_roughness_tex,
-            &self.transmission_tex,
-            &self.specular_tex,
-            &self.normal_tex,
-            &self.emission_tex,
-        ]
-        .iter()
-        .all(|t| t.is_none())
+        self.texture_refs().iter().all(|t| t.is_none())
     }
 
     pub fn is_emissive(&self) -> bool {
@@ -212,30 +203,28 @@ impl Material {
     /// wavefront's shade stage calls it a few paths ahead, so the texture misses of
     /// consecutive paths overlap. A hint: no effect on any value.
     pub fn prefetch(&self, textures: &[Texture], uv: &[Vec2; 2]) {
-        let refs = [
+        let mut lk = Lookups {
+            textures,
+            uv,
+            last: None,
+        };
+        for t in self.texture_refs() {
+            if let Some((tex, f)) = lk.footprint(t) {
+                tex.prefetch(f);
+            }
+        }
+    }
+
+    /// Every texture reference, in the order [`Material::eval`] looks them up.
+    fn texture_refs(&self) -> [&Option<TexRef>; 6] {
+        [
             &self.base_color_tex,
             &self.metallic_roughness_tex,
             &self.transmission_tex,
             &self.specular_tex,
             &self.emission_tex,
             &self.normal_tex,
-        ];
-        let mut last: Option<(&TexRef, &Texture, Footprint)> = None;
-        for r in refs.into_iter().flatten() {
-            let Some(tex) = textures.get(r.texture as usize) else {
-                continue;
-            };
-            if let Some((lr, lt, f)) = last
-                && same_uv(lr, r)
-                && lt.same_grid(tex)
-            {
-                tex.prefetch(f);
-                continue;
-            }
-            let f = tex.footprint(r.uv_at(uv));
-            tex.prefetch(f);
-            last = Some((r, tex, f));
-        }
+        ]
     }
 }
 
@@ -250,17 +239,24 @@ struct Lookups<'a> {
 impl<'a> Lookups<'a> {
     #[inline]
     fn get(&mut self, t: &'a Option<TexRef>) -> Option<Vec4> {
+        self.footprint(t).map(|(tex, f)| tex.sample_at(f))
+    }
+
+    /// The texture `t` refers to and the texels and weights it reads here (the last
+    /// reference's footprint where it shares it).
+    #[inline]
+    fn footprint(&mut self, t: &'a Option<TexRef>) -> Option<(&'a Texture, Footprint)> {
         let r = t.as_ref()?;
         let tex = &self.textures[r.texture as usize];
         if let Some((lr, lt, f)) = self.last
             && same_uv(lr, r)
             && lt.same_grid(tex)
         {
-            return Some(tex.sample_at(f));
+            return Some((tex, f));
         }
         let f = tex.footprint(r.uv_at(self.uv));
         self.last = Some((r, tex, f));
-        Some(tex.sample_at(f))
+        Some((tex, f))
     }
 }
 

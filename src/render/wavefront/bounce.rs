@@ -4,7 +4,7 @@
 //! ray), and the first half of next-event estimation that it shares with the camera stage.
 
 use super::batch::{Batch, ShadowReq, Target};
-use super::{PREFETCH_AHEAD, uniforms};
+use super::uniforms;
 use crate::accel::Ray;
 use crate::render::nee::light_requests;
 use crate::render::path::{Prev, crosses_pane, emission_weight};
@@ -20,14 +20,7 @@ pub fn shade(b: &mut Batch) {
     let (hits, dead) = (&b.hits, &mut b.dead);
     for (i, (path, hit)) in b.paths.iter_mut().zip(hits).enumerate() {
         let u = |c: usize| numbers.at(i, c);
-        // The texels of the path a few lanes on (if its material has textures), asked for
-        // now so their misses overlap this path's work.
-        if let Some(Some(ahead)) = hits.get(i + PREFETCH_AHEAD)
-            && world.constant_material(ahead.material).is_none()
-        {
-            let scene = world.scene;
-            scene.materials[ahead.material as usize].prefetch(&scene.textures, &ahead.uv);
-        }
+        super::pipeline::texels_ahead(world, hits, i);
         let beta = path.walk.beta;
         let Some(hit) = hit else {
             let ray = &path.ray;

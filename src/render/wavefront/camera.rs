@@ -4,7 +4,7 @@
 //! estimate the rest (main, B, Lm, or the beauty behind a skipped transparent hit).
 
 use super::batch::{Batch, Cam, PathState, Role, ShadowReq, Target, mirror_path};
-use super::{PREFETCH_AHEAD, extend, uniforms};
+use super::{extend, uniforms};
 use crate::accel::Ray;
 use crate::math::sampler::Sampler;
 use crate::render::B_STREAM;
@@ -43,14 +43,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
     let (world, ps, to_camera) = (b.world, b.ps, &b.rays.camera_from_world);
     let lanes = rays.iter().zip(&hits).zip(&samplers);
     for (k, ((&ray, hit), sampler)) in lanes.enumerate() {
-        // The texels of the hit a few samples on (if its material has textures), asked for
-        // now (as in the shade stage).
-        if let Some(Some(ahead)) = hits.get(k + PREFETCH_AHEAD)
-            && world.constant_material(ahead.material).is_none()
-        {
-            let scene = world.scene;
-            scene.materials[ahead.material as usize].prefetch(&scene.textures, &ahead.uv);
-        }
+        super::pipeline::texels_ahead(world, &hits, k);
         let mut sampler = sampler.clone();
         sampler.skip(2);
         // The first hit's bounce numbers (after the two of the jitter).

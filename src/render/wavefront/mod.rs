@@ -41,9 +41,6 @@ use rayon::prelude::*;
 /// About this many camera samples go through the stages together (whole rows of a tile).
 pub const BATCH: usize = 2048;
 
-/// How many paths ahead the camera and shade stages ask for the texels of a hit.
-const PREFETCH_AHEAD: usize = 4;
-
 /// Accumulate samples `[s0, s1)` of every pixel into `film` (the contract of
 /// [`super::render_pass`]).
 pub fn render_pass(

@@ -46,6 +46,22 @@ pub fn closest_hits<'r>(
     }
 }
 
+/// How many lanes ahead the camera and shade stages ask for texels.
+const TEXELS_AHEAD: usize = 4;
+
+/// Ask for the texels the material of the hit [`TEXELS_AHEAD`] lanes after lane `k` will
+/// read (if its material has textures), so that their misses overlap lane `k`'s work. Both the
+/// camera and the shade stage call it at the top of their loops.
+#[inline(always)]
+pub fn texels_ahead(world: &World, hits: &[Option<SurfaceHit>], k: usize) {
+    if let Some(Some(ahead)) = hits.get(k + TEXELS_AHEAD)
+        && world.constant_material(ahead.material).is_none()
+    {
+        let scene = world.scene;
+        scene.materials[ahead.material as usize].prefetch(&scene.textures, &ahead.uv);
+    }
+}
+
 /// The first link: the primitive's vertex record and its triangle.
 #[inline(always)]
 fn record(world: &World, prim: u32) {
