@@ -34,7 +34,13 @@ impl TexRef {
             return uv;
         }
         let s = uv * self.scale;
-        let (sn, cs) = self.rotation.sin_cos();
+        // No rotation (the usual case of a scaled texture): sin_cos(±0) is (±0, 1), without
+        // the libm call.
+        let (sn, cs) = if self.rotation == 0.0 {
+            (self.rotation, 1.0)
+        } else {
+            self.rotation.sin_cos()
+        };
         // glTF's KHR_texture_transform rotation matrix (counter-clockwise in UV space).
         self.offset + Vec2::new(cs * s.x + sn * s.y, -sn * s.x + cs * s.y)
     }
@@ -296,6 +302,28 @@ mod tests {
             wrap_t: WrapMode::Repeat,
             filter,
         }
+    }
+
+    /// The unrotated transform's shortcut is what `sin_cos` gives at ±0.
+    #[test]
+    fn zero_rotation_is_sin_cos_of_zero() {
+        for z in [0.0f32, -0.0] {
+            let (sn, cs) = z.sin_cos();
+            assert_eq!(
+                (sn.to_bits(), cs.to_bits()),
+                (z.to_bits(), 1.0f32.to_bits())
+            );
+        }
+        let mut t = TexRef::new(0);
+        t.scale = Vec2::new(3.3333333, -2.9166665);
+        t.offset = Vec2::new(-0.0, 0.25);
+        t.rotation = -0.0;
+        let uv = Vec2::new(0.3, -0.7);
+        let s = uv * t.scale;
+        let (sn, cs) = t.rotation.sin_cos();
+        let want = t.offset + Vec2::new(cs * s.x + sn * s.y, -sn * s.x + cs * s.y);
+        let bits = |v: Vec2| v.to_array().map(f32::to_bits);
+        assert_eq!(bits(t.transform_uv(uv)), bits(want));
     }
 
     /// `eval` with shared footprints equals one independent lookup per texture, bit for bit.

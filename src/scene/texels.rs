@@ -44,20 +44,38 @@ fn build(f: impl Fn(u8) -> f32) -> [f32; 256] {
     std::array::from_fn(|i| f(i as u8))
 }
 
-static DIV: LazyLock<[f32; 256]> = LazyLock::new(|| build(unorm8_div));
-static MUL: LazyLock<[f32; 256]> = LazyLock::new(|| build(unorm8_mul));
-static SRGB_DIV: LazyLock<[f32; 256]> = LazyLock::new(|| build(|v| srgb_to_linear(unorm8_div(v))));
-static SRGB_MUL: LazyLock<[f32; 256]> = LazyLock::new(|| build(|v| srgb_to_linear(unorm8_mul(v))));
+/// The four tables in [`Table8`]'s order, behind one lazy initialisation: a lookup's two
+/// tables cost one check of it (each of four statics was an out-of-line call per table).
+static TABLES: LazyLock<[[f32; 256]; 4]> = LazyLock::new(|| {
+    [
+        build(unorm8_div),
+        build(unorm8_mul),
+        build(|v| srgb_to_linear(unorm8_div(v))),
+        build(|v| srgb_to_linear(unorm8_mul(v))),
+    ]
+});
 
 impl Table8 {
     #[inline]
-    pub fn get(self) -> &'static [f32; 256] {
+    fn index(self) -> usize {
         match self {
-            Table8::Div => &DIV,
-            Table8::MulRecip => &MUL,
-            Table8::SrgbDiv => &SRGB_DIV,
-            Table8::SrgbMulRecip => &SRGB_MUL,
+            Table8::Div => 0,
+            Table8::MulRecip => 1,
+            Table8::SrgbDiv => 2,
+            Table8::SrgbMulRecip => 3,
         }
+    }
+
+    #[inline]
+    pub fn get(self) -> &'static [f32; 256] {
+        &TABLES[self.index()]
+    }
+
+    /// The tables of `colour` and `alpha` at once.
+    #[inline(always)]
+    pub fn pair(colour: Table8, alpha: Table8) -> (&'static [f32; 256], &'static [f32; 256]) {
+        let t: &'static [[f32; 256]; 4] = &TABLES;
+        (&t[colour.index()], &t[alpha.index()])
     }
 
     /// The same expansion followed by the sRGB decode.

@@ -36,34 +36,68 @@ pub struct Texture {
 /// Texel indices of the two neighbours around `coord` (in texel units, centres at
 /// integers) along an axis of `n` texels, and the fractional weight of the second; computed
 /// in floating point, so there is no integer division per lookup.
-#[inline]
+#[inline(always)]
 fn axis(coord: f32, n: u32, mode: WrapMode) -> (usize, usize, f32) {
     let nf = n as f32;
     let last = n as usize - 1;
     match mode {
         WrapMode::Repeat => {
-            let t = coord - nf * (coord / nf).floor();
-            let i0 = (t as usize).min(last);
+            let t = coord - nf * floor(div(coord, n));
+            let i0 = index(t).min(last);
             let f = (t - i0 as f32).clamp(0.0, 1.0);
             (i0, if i0 == last { 0 } else { i0 + 1 }, f)
         }
         WrapMode::MirroredRepeat => {
             let p = 2.0 * nf;
-            let t = coord - p * (coord / p).floor();
-            let k0 = (t as usize).min(2 * n as usize - 1);
+            let t = coord - p * floor(div(coord, 2 * n));
+            let k0 = index(t).min(2 * n as usize - 1);
             let f = (t - k0 as f32).clamp(0.0, 1.0);
             let k1 = if k0 + 1 == 2 * n as usize { 0 } else { k0 + 1 };
             let m = |k: usize| if k <= last { k } else { 2 * n as usize - 1 - k };
             (m(k0), m(k1), f)
         }
         WrapMode::ClampToEdge => {
-            let fl = coord.floor();
+            let fl = floor(coord);
             let f = coord - fl;
             let i0 = fl.clamp(0.0, last as f32) as usize;
             let i1 = (fl + 1.0).clamp(0.0, last as f32) as usize;
             (i0, i1, f)
         }
     }
+}
+
+/// `x / n as f32`, bit for bit; a multiplication where `n` is a power of two (2^-k is exact
+/// and both operations round the same real number x * 2^-k once), else the division.
+#[inline(always)]
+fn div(x: f32, n: u32) -> f32 {
+    if n.is_power_of_two() {
+        x * f32::from_bits((127 - n.trailing_zeros()) << 23)
+    } else {
+        x / n as f32
+    }
+}
+
+/// `x.floor()`, bit for bit, without the libm call the x86-64 baseline makes for it (its
+/// rounding instruction is SSE4.1): below 2^23 through the truncating conversion, at and above
+/// it every float is an integer already. The sign is `x`'s, as `floor` keeps it (-0 for -0).
+#[inline(always)]
+fn floor(x: f32) -> f32 {
+    if x.abs() < 8_388_608.0 {
+        // SAFETY: |x| < 2^23, so its truncation fits an i32.
+        let i = unsafe { x.to_int_unchecked::<i32>() } as f32;
+        let r = if i > x { i - 1.0 } else { i };
+        r.copysign(x)
+    } else {
+        x
+    }
+}
+
+/// `t as usize` wherever the result is then capped at a bound below 2^31 (as the folds cap
+/// theirs at the last texel): the same saturating conversion through 32 bits, with fewer
+/// instructions than through 64 (NaN and negatives give 0, values past i32 the cap).
+#[inline(always)]
+fn index(t: f32) -> usize {
+    (t as i32).max(0) as usize
 }
 
 impl Texture {
@@ -134,7 +168,7 @@ impl Texture {
                 colour,
                 alpha,
             } => {
-                let (c, a) = (colour.get(), alpha.get());
+                let (c, a) = Table8::pair(*colour, *alpha);
                 f.read(|i| super::texels::decode8(data[i], c, a))
             }
         }
@@ -205,6 +239,77 @@ mod tests {
         t.wrap_s = WrapMode::MirroredRepeat;
         assert!((t.sample(Vec2::new(1.25, 0.5)).x - 1.0).abs() < 1e-6);
         assert!((t.sample(Vec2::new(-0.25, 0.5)).x - 0.0).abs() < 1e-6);
+    }
+
+    /// The helpers `axis` uses instead of libm's floor, a division and a 64-bit conversion
+    /// give the same bits as those, on special values and random bit patterns.
+    #[test]
+    fn floor_div_and_index_equal_their_definitions() {
+        let mut vals = vec![
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1e-40,
+            -1e-40,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+            -8_388_608.0,
+            16_777_217.0,
+            2_147_483_520.0,
+            2_147_483_648.0,
+            -2_147_483_648.0,
+            3e9,
+            -3e9,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        let mut state = 0x2545_f491_u32;
+        for _ in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            vals.push(f32::from_bits(state));
+            vals.push((state >> 8) as f32 / (1 << 24) as f32 * 2048.0 - 1024.0);
+        }
+        let sizes = [
+            1u32,
+            2,
+            3,
+            7,
+            64,
+            255,
+            256,
+            512,
+            1000,
+            4096,
+            1 << 20,
+            1 << 31,
+        ];
+        for &x in &vals {
+            if x.is_nan() {
+                continue;
+            }
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "floor {x:e}");
+            for &n in &sizes {
+                assert_eq!(div(x, n).to_bits(), (x / n as f32).to_bits(), "{x:e} / {n}");
+                let cap = n as usize - 1;
+                assert_eq!(
+                    index(x).min(cap),
+                    (x as usize).min(cap),
+                    "index {x:e} cap {cap}"
+                );
+            }
+        }
+        assert!(floor(f32::NAN).is_nan());
+        assert_eq!(index(f32::NAN), 0);
     }
 
     #[test]
