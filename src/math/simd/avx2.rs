@@ -82,6 +82,15 @@ unsafe impl F32x8 for Avx2 {
     fn bits(m: __m256) -> u32 {
         unsafe { _mm256_movemask_ps(m) as u32 }
     }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Avx2(unsafe { _mm256_sqrt_ps(self.0) })
+    }
+    #[inline(always)]
+    fn select(m: __m256, a: Self, b: Self) -> Self {
+        // vblendvps takes the second source where the mask's sign bit is set.
+        Avx2(unsafe { _mm256_blendv_ps(b.0, a.0, m) })
+    }
 }
 
 /// Eight u32 lanes in one `__m256i`.

@@ -68,6 +68,10 @@ pub unsafe trait F32x8: Copy {
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     /// Bit i is lane i's mask.
     fn bits(m: Self::Mask) -> u32;
+    /// IEEE square root per lane.
+    fn sqrt(self) -> Self;
+    /// `m ? a : b` per lane.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
 }
 
 /// Unsigned 32-bit integers with wrapping arithmetic: one (`u32`) or several lanes.
@@ -196,6 +200,8 @@ mod tests {
                 x.min(y),
                 x.max(y),
                 x.abs(),
+                x.sqrt(),
+                S::select(x.lt(y), x, y),
             ] {
                 out.extend(v.to_array().map(f32::to_bits));
             }
@@ -215,7 +221,7 @@ mod tests {
             // SAFETY: AVX2 and FMA were detected.
             assert_eq!(p, unsafe { avx(&a, &b) });
         }
-        assert_eq!(p.len(), 7 * 8 + 6);
+        assert_eq!(p.len(), 9 * 8 + 6);
     }
 
     /// The integer lanes agree with `u32`, lane by lane.

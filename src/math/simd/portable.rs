@@ -91,6 +91,16 @@ unsafe impl F32x8 for Portable {
     fn bits(m: u32) -> u32 {
         m
     }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        map(self.0, f32::sqrt)
+    }
+    #[inline(always)]
+    fn select(m: u32, a: Self, b: Self) -> Self {
+        Portable(std::array::from_fn(|i| {
+            if m >> i & 1 != 0 { a.0[i] } else { b.0[i] }
+        }))
+    }
 }
 
 /// Eight u32 lanes, portably.

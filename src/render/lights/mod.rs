@@ -42,7 +42,7 @@
 //! `delta = true`.
 
 mod bounds;
-mod bounds4;
+mod bounds8;
 mod build;
 mod emitter;
 mod envmap;
