@@ -252,12 +252,15 @@ fn render_view(
     let mut writes = IntermediateWrites::default();
     let interval = Duration::from_secs_f64(job.checkpoint_seconds.max(0.1));
     let out = OutputSettings { half: job.half };
+    let mut passes = PassSizer::new(PASS_SECONDS.min(interval.as_secs_f64()));
     while film.spp_done < settings.spp {
         let s0 = film.spp_done;
-        let s1 = s0 + 1;
+        let s1 = s0 + passes.next(settings.spp - s0);
+        let t_pass = Instant::now();
         render_pass(world, &rays, settings, &mut film, s0, s1, &|rows| {
             pb.inc(rows)
         });
+        passes.record(s1 - s0, t_pass.elapsed());
         let done = (film.spp_done - start_spp) as f64 * film.pixels.len() as f64;
         pb.set_message(format!(
             "{:.2} Msamples/s",
@@ -338,6 +341,51 @@ fn finished_view(
         samples_per_second: meta["samples_per_second"].as_f64().unwrap_or(0.0),
         dropped: meta["dropped_nonfinite_samples"].as_u64().unwrap_or(0),
     })
+}
+
+/// Seconds a pass of several samples per pixel should take at most (or the checkpoint
+/// interval, if shorter): the pass loop checks for Ctrl-C and for due checkpoints between
+/// passes, so this bounds how long either waits.
+pub const PASS_SECONDS: f64 = 1.0;
+
+/// How many samples per pixel the next pass renders. A pass of several samples keeps each
+/// tile's accumulators in cache across its samples (the film is ~460 bytes per pixel, read
+/// and written once per sample and pass); each pixel still gets its samples in order, so the
+/// sums, the checkpoints and resuming are the same as with one sample per pass. The first
+/// pass is one sample; after it, as many as fit in the target time at the measured speed, at
+/// most twice the last pass's count.
+#[derive(Clone, Copy, Debug)]
+pub struct PassSizer {
+    /// Seconds a pass should take at most.
+    target: f64,
+    /// Samples in the last pass, and the seconds one of them took (None before any pass).
+    last: Option<(u32, f64)>,
+}
+
+impl PassSizer {
+    pub fn new(target_seconds: f64) -> Self {
+        PassSizer {
+            target: target_seconds,
+            last: None,
+        }
+    }
+
+    /// Samples for the next pass, 1..=remaining (remaining >= 1).
+    pub fn next(&self, remaining: u32) -> u32 {
+        let k = match self.last {
+            None => 1,
+            Some((k, per_sample)) => {
+                let fit = (self.target / per_sample.max(1e-9)).floor().min(1e6) as u32;
+                fit.clamp(1, k.saturating_mul(2))
+            }
+        };
+        k.min(remaining).max(1)
+    }
+
+    /// A pass of `samples` took `took`.
+    pub fn record(&mut self, samples: u32, took: Duration) {
+        self.last = Some((samples.max(1), took.as_secs_f64() / samples.max(1) as f64));
+    }
 }
 
 /// How often and how long the periodic intermediate outputs (checkpoint, current image and
@@ -431,6 +479,23 @@ mod tests {
     use super::*;
 
     /// A write that took 1 s delays the next one to 20 s, however short the interval.
+    /// One sample first, then as many as fit in a pass, growing at most twofold, never past
+    /// the samples left.
+    #[test]
+    fn passes_fit_their_time() {
+        let mut p = PassSizer::new(1.0);
+        assert_eq!(p.next(64), 1);
+        p.record(1, Duration::from_millis(10));
+        assert_eq!(p.next(64), 2, "at most twice the last pass");
+        p.record(2, Duration::from_millis(20));
+        assert_eq!(p.next(64), 4);
+        assert_eq!(p.next(3), 3, "never past the samples left");
+        p.record(4, Duration::from_millis(1600));
+        assert_eq!(p.next(64), 2, "0.4 s a sample: two fit in a second");
+        p.record(2, Duration::from_secs(7));
+        assert_eq!(p.next(64), 1, "slow samples: one a pass");
+    }
+
     #[test]
     fn intermediate_writes_keep_their_share() {
         let mut w = IntermediateWrites::default();

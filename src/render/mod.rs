@@ -135,8 +135,9 @@ impl RenderSettings {
 /// Salt of the independent stream used by the B (background) paths.
 pub(crate) const B_STREAM: u32 = 0xB0B0_1234;
 
-/// Accumulate samples `[s0, s1)` of every pixel into `film`; `progress(rows_done)` is called
-/// as rows finish (from worker threads).
+/// Accumulate samples `[s0, s1)` of every pixel into `film` (each pixel's samples in order);
+/// `progress(rows_done)` is called as rows finish, each row counting once per sample (from
+/// worker threads; a pass reports `(s1 - s0) * height` in all).
 pub fn render_pass(
     world: &World,
     rays: &RayGen,
@@ -194,7 +195,7 @@ pub fn render_pass(
                     acc.add_with(&rec, settings.want_x, isa);
                 }
             }
-            progress(1);
+            progress((s1 - s0) as u64);
         });
     film.spp_done = s1;
 }

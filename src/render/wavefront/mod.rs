@@ -62,8 +62,8 @@ pub fn render_pass(
             let mut b = batch::Batch::new(world, rays, settings);
             for s in s0..s1 {
                 b.run(first, pixels, s);
+                progress((pixels.len() / w) as u64);
             }
-            progress((pixels.len() / w) as u64);
         });
     film.spp_done = s1;
 }
