@@ -1,7 +1,7 @@
 //! Traversal of the 8-wide BVH for one ray: each node's eight boxes in one SIMD slab test,
 //! leaves tested a packet of eight triangles at a time, the caller's filter applied to every
 //! candidate. Closest hit (`closest`): front to back, the children hit pushed farthest first,
-//! nearest candidate first within a packet. Any hit (`any`): no order, leaves tested as soon
+//! nearest candidate first within a packet; ties in distance go to the smaller primitive id. Any hit (`any`): no order, leaves tested as soon
 //! as their box is, the first inner child descended into without a push.
 
 use super::packet::{self, Packet};
@@ -110,7 +110,18 @@ fn node(bvh: &WideBvh, node_ref: u32) -> &super::Node {
     unsafe { bvh.nodes.get_unchecked(node_ref as usize) }
 }
 
-/// Closest accepted hit in `[0, ray.tmax)`.
+/// The float just above a hit distance `t` (positive, finite): the bound of the candidates
+/// still of interest, `t' < past(t)` exactly when `t' <= t`, so that a candidate at the same
+/// distance is still tested (and wins if its id is smaller).
+#[inline(always)]
+fn past(t: f32) -> f32 {
+    debug_assert!(t > 0.0 && t.is_finite());
+    f32::from_bits(t.to_bits() + 1)
+}
+
+/// Closest accepted hit in `[0, ray.tmax)`: the least (t, primitive id) of the accepted
+/// candidates, so the answer does not depend on the tree's shape or the order of visits (two
+/// triangles at the very same distance: the smaller id wins).
 ///
 /// `stack` holds at least [`WideBvh::stack_size`] entries: each level below the root adds at
 /// most seven pending children (a node pushes up to eight after its own entry was popped).
@@ -141,19 +152,26 @@ pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
             let mut mask = mask & lanes;
             if mask != 0 {
                 let (t, b1, b2) = (t.to_array(), b1.to_array(), b2.to_array());
-                // Nearest candidate first; the first one accepted is the packet's closest.
+                // Candidates in (t, prim) order: the first one accepted is the packet's least.
                 while mask != 0 {
                     let mut lane = mask.trailing_zeros() as usize;
                     let mut m = mask & (mask - 1);
                     while m != 0 {
                         let l = m.trailing_zeros() as usize;
-                        if t[l] < t[lane] {
+                        if t[l] < t[lane] || (t[l] == t[lane] && p.prim[l] < p.prim[lane]) {
                             lane = l;
                         }
                         m &= m - 1;
                     }
+                    // Every candidate has t <= best.t (see `past`): it beats the best hit
+                    // if it is nearer or, at the same distance, of a smaller id.
+                    if let Some(b) = &best
+                        && !(t[lane] < b.t || p.prim[lane] < b.prim)
+                    {
+                        break;
+                    }
                     if accept(p.prim[lane], b1[lane], b2[lane]) {
-                        tmax = t[lane];
+                        tmax = past(t[lane]);
                         best = Some(Hit {
                             t: t[lane],
                             prim: p.prim[lane],
@@ -268,5 +286,87 @@ pub fn any<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
         } else {
             return false;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::WideBvh;
+    use crate::accel::{Hit, Ray, Triangle};
+    use crate::math::sampler::{Sampler, hash_u32};
+    use crate::math::simd::Isa;
+    use glam::Vec3;
+
+    /// The least (t, id) of the accepted triangles along `ray`, with the hit's barycentrics.
+    fn brute(tris: &[Triangle], ray: &Ray, accept: impl Fn(u32) -> bool) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        for (i, tri) in tris.iter().enumerate() {
+            let Some((t, b1, b2)) = tri.intersect(ray.origin, ray.dir, ray.tmax) else {
+                continue;
+            };
+            let prim = i as u32;
+            if accept(prim) && best.is_none_or(|b| t < b.t || (t == b.t && prim < b.prim)) {
+                best = Some(Hit { t, prim, b1, b2 });
+            }
+        }
+        best
+    }
+
+    fn bits(h: Option<Hit>) -> Option<(u32, u32, u32, u32)> {
+        h.map(|h| (h.t.to_bits(), h.prim, h.b1.to_bits(), h.b2.to_bits()))
+    }
+
+    /// A scene with many exact ties: copies of a few quads (the same vertices, so the same
+    /// t, b1, b2 bits), scattered among a soup so that the copies land in different leaves
+    /// and subtrees. Whatever the order the tree visits them in, the closest hit is the least
+    /// (t, id) of the accepted candidates, bit for bit what brute force finds, with and
+    /// without a filter, with the AVX2 and the portable code.
+    #[test]
+    fn closest_hit_is_the_least_distance_then_id() {
+        let mut rng = Sampler::new(5, 0, 0);
+        let mut u = || rng.next_1d();
+        let quads: Vec<[Triangle; 2]> = (0..6)
+            .map(|q| {
+                let z = -2.0 - q as f32 * 1.5;
+                let (a, b) = (Vec3::new(-3.0, -3.0, z), Vec3::new(3.0, -3.0, z));
+                let (c, d) = (Vec3::new(3.0, 3.0, z), Vec3::new(-3.0, 3.0, z));
+                [Triangle::new(a, b, c), Triangle::new(a, c, d)]
+            })
+            .collect();
+        let mut tris = Vec::new();
+        for i in 0..3000 {
+            if i % 25 == 0 {
+                tris.extend(quads[(i / 25) % quads.len()]);
+            }
+            let c = Vec3::new(u(), u(), u()) * 16.0 - 8.0;
+            let mut v = || c + (Vec3::new(u(), u(), u()) - 0.5) * (0.05 + u());
+            tris.push(Triangle::new(v(), v(), v()));
+        }
+        let reject = |i: usize, p: u32| hash_u32(p ^ hash_u32(i as u32)) % 3 == 0;
+        let mut ties = 0;
+        for isa in [Isa::detect(), Isa::Portable] {
+            let bvh = WideBvh::build_with(&tris, isa);
+            for k in 0..3000 {
+                let o = Vec3::new(u() * 8.0 - 4.0, u() * 8.0 - 4.0, 6.0);
+                let d = (Vec3::new(u() - 0.5, u() - 0.5, -1.0)).normalize();
+                let ray = Ray::new(o, d, if k % 4 == 0 { 9.0 } else { f32::INFINITY });
+                for filter in [false, true] {
+                    let ok = |p: u32| !(filter && reject(k, p));
+                    let want = brute(&tris, &ray, ok);
+                    let got = bvh.intersect(&ray, |p, _, _| ok(p));
+                    assert_eq!(bits(got), bits(want), "{isa:?}: ray {k}, filter {filter}");
+                    // Count the rays whose hit had a copy at the same distance.
+                    if let Some(h) = want
+                        && tris.iter().enumerate().any(|(i, t)| {
+                            i as u32 != h.prim
+                                && t.intersect(o, d, f32::INFINITY).map(|x| x.0) == Some(h.t)
+                        })
+                    {
+                        ties += 1;
+                    }
+                }
+            }
+        }
+        assert!(ties > 1000, "only {ties} rays with ties");
     }
 }
