@@ -1,10 +1,10 @@
-//! Building the 8-wide BVH: obvhs builds a binary BVH (PLOC, reinsertion, leaves of at most
-//! eight triangles chosen by its SAH collapse); each wide node then takes a binary node's
-//! subtree and opens the child of largest surface area until it has eight children (the
-//! greedy collapse of Wald et al. 2008, "Getting Rid of Packets"). A subtree of at most
-//! eight triangles becomes one leaf, a run of lanes of one triangle packet (testing eight
-//! triangles costs one SIMD pass, the same as testing one); the small leaves of a node share
-//! packets (`pack_leaves`), so they take fewer cache lines.
+//! Building the 8-wide BVH: obvhs builds a binary BVH (PLOC, reinsertion of 30 % of the
+//! nodes, leaves of at most eight triangles chosen by its SAH collapse); each wide node then
+//! takes a binary node's subtree and opens the child of largest surface area until it has
+//! eight children (the greedy collapse of Wald et al. 2008, "Getting Rid of Packets"). A
+//! subtree of at most eight triangles becomes one leaf, a run of lanes of one triangle packet
+//! (testing eight triangles costs one SIMD pass, the same as testing one); the small leaves of
+//! a node share packets (`pack_leaves`), so they take fewer cache lines.
 
 use super::packet::Packet;
 use super::{EMPTY, LEAF, Node};
@@ -19,8 +19,13 @@ pub fn build(triangles: &[Triangle]) -> (Vec<Node>, Vec<Packet>, usize) {
     if triangles.is_empty() {
         return (Vec::new(), Vec::new(), 0);
     }
+    // Six times the medium build's reinsertion: on the large interior (284k triangles) the
+    // closest-hit walks take 17 % fewer instructions for 0.2 CPU-s more of build, which a
+    // render of a million samples pays back (and a dataset's views share the build). The
+    // tree's shape does not change any hit (ties go to the smaller id, `traverse::closest`).
     let params = BvhBuildParams {
         max_prims_per_leaf: 8,
+        reinsertion_batch_ratio: 0.3,
         ..BvhBuildParams::medium_build()
     };
     let bvh2 = build_bvh2_from_tris(&to_obvhs(triangles), params, &mut Duration::default());
