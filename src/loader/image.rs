@@ -70,8 +70,11 @@ pub fn decode(bytes: &[u8], space: ColorSpace, file: &Path) -> Result<Pixels, Lo
                 }
             }
             Texels::Rgba8 { colour, .. } => *colour = colour.srgb(),
+            Texels::Pal8 { .. } => unreachable!("decode_ldr keeps 8-bit texels as Rgba8"),
         }
     }
+    // At most 256 distinct texels: a byte each (a palette of the same floats).
+    px.texels.compact();
     Ok(px)
 }
 

@@ -1,5 +1,6 @@
-//! How a texture's texels are held in memory: linear floats, or the file's 8-bit values
-//! decoded at lookup through a 256-entry table.
+//! How a texture's texels are held in memory: linear floats, the file's 8-bit values
+//! decoded at lookup through a 256-entry table, or, for an image of at most 256 distinct
+//! texels, a byte per texel indexing a palette of them decoded.
 //!
 //! An 8-bit texel takes 4 bytes instead of 16, so the textures of a typical interior fit in
 //! the L2 cache. The tables hold exactly the floats the loader used to store (the `image`
@@ -101,6 +102,13 @@ pub fn decode8(p: [u8; 4], colour: &[f32; 256], alpha: &[f32; 256]) -> Vec4 {
 /// A texture's texels, row-major, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Texels {
+    /// An 8-bit image of at most 256 distinct texels ([`Texels::compact`]): one byte a texel,
+    /// an index into `palette`, which holds each distinct texel decoded as [`Texels::Rgba8`]
+    /// decodes it (unused entries zero). A quarter of the memory, and one load a texel.
+    Pal8 {
+        index: Vec<u8>,
+        palette: Box<[Vec4; 256]>,
+    },
     /// Linear float RGBA: 16-bit and float images, constants, textures baked from others.
     F32(Vec<Vec4>),
     /// An 8-bit image's RGBA bytes as the file holds them (grey expanded to RGB, missing alpha
@@ -118,11 +126,52 @@ impl From<Vec<Vec4>> for Texels {
     }
 }
 
+/// Fewer texels than this stay [`Texels::Rgba8`]: the palette's 4 kB would not pay.
+const PALETTE_MIN_TEXELS: usize = 4096;
+
 impl Texels {
+    /// Keep an 8-bit image of at most 256 distinct texels as [`Texels::Pal8`] (when that
+    /// takes less memory); every texel reads back the same floats.
+    pub fn compact(&mut self) {
+        if let Texels::Rgba8 {
+            data,
+            colour,
+            alpha,
+        } = self
+            && data.len() >= PALETTE_MIN_TEXELS
+            && let Some(p) = Texels::palette(data, *colour, *alpha)
+        {
+            *self = p;
+        }
+    }
+
+    /// `data` as [`Texels::Pal8`], if it has at most 256 distinct texels.
+    pub fn palette(data: &[[u8; 4]], colour: Table8, alpha: Table8) -> Option<Texels> {
+        let mut slots: std::collections::HashMap<[u8; 4], u8> = Default::default();
+        let mut palette = Box::new([Vec4::ZERO; 256]);
+        let (c, a) = Table8::pair(colour, alpha);
+        let mut index = Vec::with_capacity(data.len());
+        for &p in data {
+            let n = slots.len();
+            let k = match slots.get(&p) {
+                Some(&k) => k,
+                None => {
+                    let k = u8::try_from(n).ok()?;
+                    palette[n] = decode8(p, c, a);
+                    slots.insert(p, k);
+                    k
+                }
+            };
+            index.push(k);
+        }
+        Some(Texels::Pal8 { index, palette })
+    }
+
     pub fn len(&self) -> usize {
         match self {
             Texels::F32(v) => v.len(),
             Texels::Rgba8 { data, .. } => data.len(),
+            Texels::Pal8 { index, .. } => index.len(),
         }
     }
 
@@ -139,6 +188,7 @@ impl Texels {
                 colour,
                 alpha,
             } => decode8(data[i], colour.get(), alpha.get()),
+            Texels::Pal8 { index, palette } => palette[index[i] as usize],
         }
     }
 
@@ -152,6 +202,7 @@ impl Texels {
         match self {
             Texels::F32(v) => v.len() * std::mem::size_of::<Vec4>(),
             Texels::Rgba8 { data, .. } => data.len() * 4,
+            Texels::Pal8 { index, palette } => index.len() + std::mem::size_of_val(&**palette),
         }
     }
 }
@@ -175,6 +226,68 @@ mod tests {
         assert_eq!(unorm8_div(255), 1.0);
         assert_eq!(Table8::MulRecip.srgb(), Table8::SrgbMulRecip);
         assert_eq!(Table8::SrgbDiv.srgb(), Table8::SrgbDiv);
+    }
+
+    /// A palette reads back what the 8-bit texels decode to, bit for bit; more than 256
+    /// distinct texels, or too few texels, stay 8-bit.
+    #[test]
+    fn palette_texels_equal_the_rgba8_ones() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for distinct in [1usize, 2, 37, 256] {
+            let colours: Vec<[u8; 4]> = (0..distinct)
+                .map(|k| {
+                    let b = next().to_le_bytes();
+                    [b[0], b[1], b[2], k as u8]
+                })
+                .collect();
+            let data: Vec<[u8; 4]> = (0..5000)
+                .map(|i| {
+                    colours[if i < distinct {
+                        i
+                    } else {
+                        next() as usize % distinct
+                    }]
+                })
+                .collect();
+            for (colour, alpha) in [
+                (Table8::SrgbDiv, Table8::Div),
+                (Table8::MulRecip, Table8::MulRecip),
+            ] {
+                let rgba = Texels::Rgba8 {
+                    data: data.clone(),
+                    colour,
+                    alpha,
+                };
+                let mut pal = rgba.clone();
+                pal.compact();
+                assert!(matches!(pal, Texels::Pal8 { .. }));
+                assert_eq!(pal.len(), rgba.len());
+                assert_eq!(pal.bytes(), 5000 + 4096);
+                for i in 0..data.len() {
+                    let (a, b) = (pal.get(i), rgba.get(i));
+                    assert_eq!(
+                        a.to_array().map(f32::to_bits),
+                        b.to_array().map(f32::to_bits)
+                    );
+                }
+            }
+        }
+        let many: Vec<[u8; 4]> = (0..5000u32).map(|i| i.to_le_bytes()).collect();
+        assert!(Texels::palette(&many, Table8::Div, Table8::Div).is_none());
+        let few = vec![[1u8, 2, 3, 4]; 100];
+        let mut small = Texels::Rgba8 {
+            data: few,
+            colour: Table8::Div,
+            alpha: Table8::Div,
+        };
+        small.compact();
+        assert!(matches!(small, Texels::Rgba8 { .. }));
     }
 
     #[test]

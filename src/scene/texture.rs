@@ -171,6 +171,7 @@ impl Texture {
                 let (c, a) = Table8::pair(*colour, *alpha);
                 f.read(|i| super::texels::decode8(data[i], c, a))
             }
+            Texels::Pal8 { index, palette } => f.read(|i| palette[index[i] as usize]),
         }
     }
 }
@@ -190,6 +191,7 @@ impl Texture {
             match &self.texels {
                 Texels::F32(v) => v.get(i).map(prefetch),
                 Texels::Rgba8 { data, .. } => data.get(i).map(prefetch),
+                Texels::Pal8 { index, .. } => index.get(i).map(prefetch),
             };
         }
     }
@@ -368,6 +370,69 @@ mod tests {
                 a.lerp(b, fy)
             }
         }
+    }
+
+    /// A palette texture filters to the bits of its 8-bit texels, for every filter and wrap.
+    #[test]
+    fn palette_lookup_equals_rgba8_lookup_bit_for_bit() {
+        let mut state = 0x51_7cc1_b727_220au64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let (w, h) = (67u32, 71u32);
+        let colours: Vec<[u8; 4]> = (0..37)
+            .map(|_| next().to_le_bytes()[..4].try_into().unwrap())
+            .collect();
+        let data: Vec<[u8; 4]> = (0..w * h)
+            .map(|_| colours[next() as usize % colours.len()])
+            .collect();
+        let modes = [
+            WrapMode::Repeat,
+            WrapMode::MirroredRepeat,
+            WrapMode::ClampToEdge,
+        ];
+        let mut checked = 0;
+        for filter in [Filter::Bilinear, Filter::Nearest] {
+            for wrap_s in modes {
+                for wrap_t in modes {
+                    let t = Texture {
+                        name: "t".into(),
+                        width: w,
+                        height: h,
+                        texels: Texels::Rgba8 {
+                            data: data.clone(),
+                            colour: Table8::SrgbDiv,
+                            alpha: Table8::Div,
+                        },
+                        wrap_s,
+                        wrap_t,
+                        filter,
+                    };
+                    let mut p = t.clone();
+                    p.texels.compact();
+                    assert!(matches!(p.texels, Texels::Pal8 { .. }));
+                    for k in 0..2000 {
+                        let r = |x: u64| (x >> 40) as f32 / (1u64 << 24) as f32 * 5.0 - 2.0;
+                        let uv = if k == 0 {
+                            Vec2::new(f32::NAN, 0.5)
+                        } else {
+                            Vec2::new(r(next()), r(next()))
+                        };
+                        let (a, b) = (p.sample(uv), t.sample(uv));
+                        assert_eq!(
+                            a.to_array().map(f32::to_bits),
+                            b.to_array().map(f32::to_bits),
+                            "{filter:?} {wrap_s:?}/{wrap_t:?} uv {uv}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 36_000);
     }
 
     #[test]

@@ -77,19 +77,21 @@ pub fn shade(b: &mut Batch) {
             dead.push(i as u32);
             continue;
         }
-        // MIS state: panes multiply the density of the last non-delta vertex.
-        path.prev = match (crosses_pane(&bs), path.prev) {
-            (true, Prev::Vertex { ctx, pdf }) => Prev::Vertex {
-                ctx,
-                pdf: pdf * bs.pdf,
-            },
-            (true, other) => other,
-            (false, _) if bs.delta => Prev::Delta,
-            (false, _) => Prev::Vertex {
+        // MIS state: panes multiply the density of the last non-delta vertex. Updated in
+        // place: a new state built as a whole was copied in other widths than its fields were
+        // written (a store-forwarding stall, perf).
+        if crosses_pane(&bs) {
+            if let Prev::Vertex { pdf, .. } = &mut path.prev {
+                *pdf *= bs.pdf;
+            }
+        } else if bs.delta {
+            path.prev = Prev::Delta;
+        } else {
+            path.prev = Prev::Vertex {
                 ctx: sh.light_ctx(),
                 pdf: bs.pdf,
-            },
-        };
+            };
+        }
         if !path.walk.advance(&bs, u_rr, s.rr_depth) {
             dead.push(i as u32);
             continue;
