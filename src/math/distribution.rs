@@ -61,19 +61,36 @@ fn coarse_of(entries: &[[f32; 2]]) -> impl Iterator<Item = f32> + '_ {
     entries.iter().step_by(BLOCK).map(|e| e[0])
 }
 
+/// Coarse arrays up to this length are counted rather than bisected (an environment map's
+/// row of 512 texels has 65 coarse values).
+const LINEAR_MAX: usize = 128;
+
 /// The number of CDF entries `<= u` (`entries.partition_point(|e| e[0] <= u)`: the CDF is
 /// non-decreasing), searched in two levels: the coarse values give the block, then the
 /// block's (at most `BLOCK`) entries. If `j` coarse values are `<= u`, cdf[BLOCK (j - 1)] <= u
 /// and (for a `j` short of the end) cdf[BLOCK j] > u, so the count lies in that block.
+///
+/// Both levels count the values `<= u` (a non-decreasing sequence's partition point) with
+/// comparisons that do not depend on one another, where a bisection's loads each wait for
+/// the one before: the coarse values of a row span five cache lines, and those misses (the
+/// environment's rows, perf on the large interior) now overlap. Long coarse arrays (a power
+/// distribution over many lights) are still bisected.
 #[inline]
 fn count_at_or_below(entries: &[[f32; 2]], coarse: &[f32], u: f32) -> usize {
-    let j = coarse.partition_point(|&c| c <= u);
+    let j = if coarse.len() <= LINEAR_MAX {
+        coarse.iter().map(|&c| (c <= u) as u32).sum::<u32>() as usize
+    } else {
+        coarse.partition_point(|&c| c <= u)
+    };
     if j == 0 {
         return 0;
     }
     let lo = (j - 1) * BLOCK;
     let hi = (lo + BLOCK).min(entries.len());
-    lo + entries[lo..hi].partition_point(|e| e[0] <= u)
+    lo + entries[lo..hi]
+        .iter()
+        .map(|e| (e[0] <= u) as u32)
+        .sum::<u32>() as usize
 }
 
 /// Sample an item of the distribution with these entries and coarse values: (index,
@@ -243,6 +260,9 @@ mod tests {
                 .map(|i| if (100..600).contains(&i) { 0.0 } else { 1.0 })
                 .collect(),
             (0..4096).map(|_| next().powi(8)).collect(),
+            // Coarse arrays just within and just beyond the counted length.
+            (0..BLOCK * LINEAR_MAX - 1).map(|_| next()).collect(),
+            (0..BLOCK * LINEAR_MAX).map(|_| next()).collect(),
         ];
         for w in &shapes {
             let d = Distribution1D::new(w);
