@@ -2,6 +2,7 @@
 //! uniformly over the sphere for a constant colour.
 
 use crate::math::distribution::Distribution2D;
+use crate::math::prefetch::prefetch;
 use crate::math::{luminance, warp};
 use crate::scene::environment::{Environment, EnvironmentKind, neighbourhood_max};
 use glam::{Vec2, Vec3};
@@ -76,6 +77,7 @@ impl EnvSampler {
             )),
             Some(d) => {
                 let (uv, pdf_uv) = d.sample(u);
+                self.prefetch_texels(uv);
                 let sin_t = (PI * uv.y).sin();
                 if !(sin_t > 0.0) || !(pdf_uv > 0.0) {
                     return None;
@@ -84,6 +86,33 @@ impl EnvSampler {
                     self.env.uv_to_direction(uv.x, uv.y),
                     pdf_uv / (2.0 * PI * PI * sin_t),
                 ))
+            }
+        }
+    }
+
+    /// Ask for the cache lines of the texels a bilinear lookup at `uv` reads: the caller of
+    /// [`EnvSampler::sample`] looks up the radiance in the sampled direction, and the
+    /// direction's sines and cosines and their inverse (uv and back, five libm calls) now
+    /// run while those lines arrive. The texels of the direction's uv, which may differ from
+    /// `uv` by a rounding: a hint, it changes no result.
+    #[inline]
+    fn prefetch_texels(&self, uv: Vec2) {
+        if let EnvironmentKind::Map {
+            width,
+            height,
+            texels,
+        } = &self.env.kind
+        {
+            let (w, h) = (*width as usize, *height as usize);
+            // (Float-to-integer conversions saturate: no wrap, a hint needs none.)
+            let x0 = ((uv.x * w as f32 - 0.5) as usize).min(w - 1);
+            let y0 = ((uv.y * h as f32 - 0.5) as usize).min(h - 1);
+            let (x1, y1) = ((x0 + 1).min(w - 1), (y0 + 1).min(h - 1));
+            for y in [y0, y1] {
+                if let (Some(a), Some(b)) = (texels.get(y * w + x0), texels.get(y * w + x1)) {
+                    prefetch(a);
+                    prefetch(b);
+                }
             }
         }
     }
