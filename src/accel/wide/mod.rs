@@ -35,9 +35,9 @@ pub const LEAF: u32 = 1 << 31;
 /// An empty child slot.
 pub const EMPTY: u32 = u32::MAX;
 
-/// Deepest tree the traversal's fixed stack serves (7 pending children per level); deeper
-/// trees (pathological inputs) traverse with a heap stack.
-const STACK: usize = 256;
+/// Deepest tree the traversal's fixed stack serves (16 entries per level, see
+/// `WideBvh::stack_size`); deeper trees (pathological inputs) traverse with a heap stack.
+const STACK: usize = 512;
 
 pub struct WideBvh {
     /// Root first; empty for an empty scene.
@@ -70,8 +70,13 @@ impl WideBvh {
             + self.packets.len() * std::mem::size_of::<Packet>()
     }
 
+    /// Entries the traversals' stacks need. Any hit: seven pending children per level.
+    /// Closest hit, which opens the top two entries together when both are inner nodes: a
+    /// node is opened only once everything pushed after its own entry was popped (or it is
+    /// the second of a pair), so a level holds the pending children of at most two opened
+    /// nodes, sixteen entries; one level more of slack for the step that pushes.
     fn stack_size(&self) -> usize {
-        7 * (self.depth + 1) + 1
+        16 * (self.depth + 2) + 1
     }
 
     #[inline]

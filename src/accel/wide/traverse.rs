@@ -123,8 +123,8 @@ fn past(t: f32) -> f32 {
 /// candidates, so the answer does not depend on the tree's shape or the order of visits (two
 /// triangles at the very same distance: the smaller id wins).
 ///
-/// `stack` holds at least [`WideBvh::stack_size`] entries: each level below the root adds at
-/// most seven pending children (a node pushes up to eight after its own entry was popped).
+/// `stack` holds at least [`WideBvh::stack_size`] entries: a step opens one node or two (the
+/// top two entries), and pushes at most sixteen children.
 #[inline(always)]
 pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
     bvh: &WideBvh,
@@ -137,7 +137,7 @@ pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
     let mut tmax = ray.tmax;
     let st = stack.as_mut_ptr();
     // Entries below `sp` are initialised; the indices stay below stack.len() (see above).
-    // SAFETY (every unsafe block below): indices below sp + 8 <= stack.len().
+    // SAFETY (every unsafe block below): indices below sp + 16 <= stack.len() (asserted).
     unsafe { st.write(MaybeUninit::new((0, 0.0))) };
     let mut sp = 1;
     while sp > 0 {
@@ -185,28 +185,44 @@ pub fn closest<S: F32x8, F: FnMut(u32, f32, f32) -> bool>(
             }
             continue;
         }
-        let node = node(bvh, node_ref);
-        let (mut mask, tn) = boxes(node, &r, tmax);
-        if mask == 0 {
-            continue;
+        // When the next entry is an inner node the walk would open too, open it in the same
+        // step: the two nodes' loads (both asked for when they were pushed) overlap instead of
+        // one waiting for the other. The hit does not depend on the order of visits.
+        let a = node(bvh, node_ref);
+        let mut b = None;
+        if sp > 0 {
+            let (next, t_next) = unsafe { (*st.add(sp - 1)).assume_init() };
+            if next & LEAF == 0 && t_next <= tmax * FAR_SCALE {
+                sp -= 1;
+                b = Some(node(bvh, next));
+            }
         }
-        let tn = tn.to_array();
-        debug_assert!(sp + mask.count_ones() as usize <= stack.len());
+        let (mask_a, tn_a) = boxes(a, &r, tmax);
+        let (mask_b, tn_b) = match b {
+            Some(b) => boxes(b, &r, tmax),
+            None => (0, S::splat(0.0)),
+        };
+        // Not a debug_assert: the bound of `WideBvh::stack_size` for paired steps is an
+        // argument, and a wrong one must not write past the stack.
+        assert!(sp + 16 <= stack.len(), "wide BVH stack overflow");
         // Push the children hit, farthest first, so the nearest is popped next.
         let base = sp;
-        while mask != 0 {
-            let lane = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            let e = (node.child[lane], tn[lane]);
-            debug_assert!(e.0 != EMPTY);
-            prefetch(bvh, e.0);
-            let mut i = sp;
-            while i > base && unsafe { (*st.add(i - 1)).assume_init().1 } < e.1 {
-                unsafe { *st.add(i) = *st.add(i - 1) };
-                i -= 1;
+        for (node, mut mask, tn) in [(a, mask_a, tn_a), (b.unwrap_or(a), mask_b, tn_b)] {
+            let tn = tn.to_array();
+            while mask != 0 {
+                let lane = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let e = (node.child[lane], tn[lane]);
+                debug_assert!(e.0 != EMPTY);
+                prefetch(bvh, e.0);
+                let mut i = sp;
+                while i > base && unsafe { (*st.add(i - 1)).assume_init().1 } < e.1 {
+                    unsafe { *st.add(i) = *st.add(i - 1) };
+                    i -= 1;
+                }
+                unsafe { st.add(i).write(MaybeUninit::new(e)) };
+                sp += 1;
             }
-            unsafe { st.add(i).write(MaybeUninit::new(e)) };
-            sp += 1;
         }
     }
     best
