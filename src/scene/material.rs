@@ -243,14 +243,15 @@ struct Lookups<'a> {
 }
 
 impl<'a> Lookups<'a> {
-    #[inline]
+    /// Out of line, so that `eval`'s six calls share one copy of the footprint code.
+    #[inline(never)]
     fn get(&mut self, t: &'a Option<TexRef>) -> Option<Vec4> {
         self.footprint(t).map(|(tex, f)| tex.sample_at(f))
     }
 
     /// The texture `t` refers to and the texels and weights it reads here (the last
     /// reference's footprint where it shares it).
-    #[inline]
+    #[inline(always)]
     fn footprint(&mut self, t: &'a Option<TexRef>) -> Option<(&'a Texture, Footprint)> {
         let r = t.as_ref()?;
         let tex = &self.textures[r.texture as usize];

@@ -132,8 +132,10 @@ impl Texture {
         ) == (o.width, o.height, o.wrap_s, o.wrap_t, o.filter)
     }
 
-    /// The texels and weights the filter and wrap modes select at `uv`.
-    #[inline]
+    /// The texels and weights the filter and wrap modes select at `uv`. Inlined: returned
+    /// through memory, its footprint was read back in other widths than written (a
+    /// store-forwarding stall per lookup, perf).
+    #[inline(always)]
     pub fn footprint(&self, uv: Vec2) -> Footprint {
         if !uv.is_finite() || uv.abs().max_element() > 1e6 {
             return Footprint::Texel(0);
