@@ -118,3 +118,54 @@ fn wavefront_matches_the_scalar_references_on_every_bundled_scene() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+/// Each accumulator's fields as bits (n, hits, dropped, then the f64 sums).
+fn bits(film: &Film) -> Vec<u64> {
+    let mut v = Vec::new();
+    for p in &film.pixels {
+        v.extend([p.n, p.hits, p.dropped].map(u64::from));
+        let sums = p.sum.iter().chain(&p.sq).chain(&p.miss_le).chain(&p.x);
+        v.extend(sums.map(|s| s.to_bits()));
+    }
+    v
+}
+
+/// A pass of many samples (batches of several samples of each pixel, and a remainder)
+/// accumulates exactly what passes of one, two, three ... samples do, and what the scalar
+/// tracer does: each pixel's samples are the same and are added in the same order.
+#[test]
+fn passes_of_any_size_give_the_same_bits() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scene = epbr::loader::load_scene(&root.join("scenes/kitchen")).expect("scene loads");
+    let (w, h, spp) = (40, 23, 37);
+    let world = World::new(&scene, Backend::default());
+    let rays = RayGen::new(&scene.cameras[0], w, h);
+    let run = |integrator: Integrator, passes: &[u32]| {
+        let s = RenderSettings {
+            spp,
+            width: w,
+            height: h,
+            integrator,
+            ..Default::default()
+        };
+        let mut film = Film::new(w, h);
+        let mut s0 = 0;
+        for &k in passes {
+            render_pass(&world, &rays, &s, &mut film, s0, s0 + k, &|_| {});
+            s0 += k;
+        }
+        assert_eq!(film.spp_done, spp);
+        bits(&film)
+    };
+    let one_pass = run(Integrator::Wavefront, &[spp]);
+    let growing = run(Integrator::Wavefront, &[1, 2, 3, 4, 5, 6, 16]);
+    assert!(
+        one_pass == growing,
+        "wavefront: one pass differs from several"
+    );
+    let scalar = run(Integrator::Path, &[1, 36]);
+    assert!(
+        one_pass == scalar,
+        "wavefront differs from the scalar tracer"
+    );
+}

@@ -158,10 +158,12 @@ impl<'w, 's> Batch<'w, 's> {
         }
     }
 
-    /// Sample `s` of the pixels from `first` on, added to their accumulators `pixels` (in
-    /// pixel order) straight from the batch's camera samples.
-    pub fn run(&mut self, first: u32, pixels: &mut [PixelAccum], s: u32) {
-        camera::first_hits(self, first, pixels.len(), s);
+    /// Samples `s0..s1` of the pixels from `first` on, added to their accumulators `pixels`
+    /// (in pixel order, each pixel's samples in sample order) straight from the batch's
+    /// camera samples.
+    pub fn run(&mut self, first: u32, pixels: &mut [PixelAccum], s0: u32, s1: u32) {
+        let m = s1 - s0;
+        camera::first_hits(self, first, pixels.len(), s0, m);
         extend::shadows(self);
         while !self.paths.is_empty() {
             extend::closest(self);
@@ -170,14 +172,16 @@ impl<'w, 's> Batch<'w, 's> {
             self.retire();
         }
         let with_x = self.settings.want_x;
-        for (cam, acc) in self.cams.iter_mut().zip(pixels) {
-            let rec = &mut cam.rec;
-            if let Some(w) = &cam.weights {
-                let x = &mut rec.x;
-                [x.ld, x.ls, x.lt] = w.split(x.e, x.s1, x.s2, x.q);
-                rec.beauty = x.le + x.ld + x.ls + x.lt;
+        for (cams, acc) in self.cams.chunks_exact_mut(m as usize).zip(pixels) {
+            for cam in cams {
+                let rec = &mut cam.rec;
+                if let Some(w) = &cam.weights {
+                    let x = &mut rec.x;
+                    [x.ld, x.ls, x.lt] = w.split(x.e, x.s1, x.s2, x.q);
+                    rec.beauty = x.le + x.ld + x.ls + x.lt;
+                }
+                acc.add_with(rec, with_x, self.isa);
             }
-            acc.add_with(rec, with_x, self.isa);
         }
     }
 

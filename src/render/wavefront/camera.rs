@@ -14,22 +14,28 @@ use crate::render::path::{Prev, crosses_pane, first_hit_x};
 use crate::render::surface::{Shading, offset_origin};
 use glam::Vec2;
 
-/// Start sample `s` of pixels `first..first + n`.
-pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
+/// Start samples `s0..s0 + m` of pixels `first..first + n`: camera sample `k` is sample
+/// `s0 + k % m` of pixel `first + k / m` (each pixel's samples together, in order).
+pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
     let set = b.settings;
     let w = b.rays.width;
+    let n = n * m as usize;
+    let at = |k: u32| (first + k / m, s0 + k % m);
     // Camera rays, with every sample's numbers for the camera stage drawn in SIMD lanes (in
     // the batch's buffers, handed back at the end).
     let mut samplers = std::mem::take(&mut b.cam_samplers);
     let mut rays = std::mem::take(&mut b.cam_rays);
     let mut hits = std::mem::take(&mut b.hits);
     samplers.clear();
-    samplers.extend((0..n as u32).map(|k| Sampler::with_kind(set.sampler, set.seed, first + k, s)));
+    samplers.extend((0..n as u32).map(|k| {
+        let (pixel, s) = at(k);
+        Sampler::with_kind(set.sampler, set.seed, pixel, s)
+    }));
     uniforms::camera_numbers(set.sampler, samplers.iter(), b.isa, &mut b.lanes);
     let numbers = b.lanes.numbers();
     rays.clear();
     rays.extend((0..n).map(|k| {
-        let pixel = first + k as u32;
+        let (pixel, _) = at(k as u32);
         let (ox, oy) = if set.pixel_center {
             (0.5, 0.5)
         } else {
@@ -49,7 +55,10 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s: u32) {
         // The first hit's bounce numbers (after the two of the jitter).
         let u = |c: usize| numbers.at(k, 2 + c);
         let ci = k as u32;
-        let b_sampler = || Sampler::with_kind(set.sampler, set.seed ^ B_STREAM, first + ci, s);
+        let b_sampler = || {
+            let (pixel, s) = at(ci);
+            Sampler::with_kind(set.sampler, set.seed ^ B_STREAM, pixel, s)
+        };
         let Some(hit) = *hit else {
             b.cams.push(Cam {
                 rec: SampleRecord::miss(world.lights.escaped_radiance(ray.dir)),

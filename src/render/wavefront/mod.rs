@@ -38,8 +38,13 @@ use super::film::Film;
 use super::world::World;
 use rayon::prelude::*;
 
-/// About this many camera samples go through the stages together (whole rows of a tile).
+/// About this many camera samples go through the stages together.
 pub const BATCH: usize = 2048;
+
+/// At most this many samples of a pixel go through the stages together, when a pass asks for
+/// several: a batch is then `BATCH / SAMPLES` pixels of a tile, each with its samples side by
+/// side (coherent camera rays, and a film of a few dozen kilobytes that stays in cache).
+pub const SAMPLES: u32 = 16;
 
 /// Accumulate samples `[s0, s1)` of every pixel into `film` (the contract of
 /// [`super::render_pass`]).
@@ -53,17 +58,26 @@ pub fn render_pass(
     progress: &(dyn Fn(u64) + Sync),
 ) {
     let w = film.width as usize;
+    // A tile is whole rows; a batch is a run of its pixels with up to SAMPLES samples each.
     let rows = (BATCH / w).max(1);
+    let per_pixel = (s1 - s0).clamp(1, SAMPLES);
+    let pixels_per_batch = (BATCH / per_pixel as usize).max(1);
     film.pixels
         .par_chunks_mut(w * rows)
         .enumerate()
         .for_each(|(tile, pixels)| {
-            let first = (tile * rows * w) as u32;
             let mut b = batch::Batch::new(world, rays, settings);
-            for s in s0..s1 {
-                b.run(first, pixels, s);
-                progress((pixels.len() / w) as u64);
+            let mut first = (tile * rows * w) as u32;
+            for block in pixels.chunks_mut(pixels_per_batch) {
+                let mut s = s0;
+                while s < s1 {
+                    let e = (s + per_pixel).min(s1);
+                    b.run(first, block, s, e);
+                    s = e;
+                }
+                first += block.len() as u32;
             }
+            progress((pixels.len() / w) as u64 * (s1 - s0) as u64);
         });
     film.spp_done = s1;
 }
