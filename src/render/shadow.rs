@@ -22,6 +22,12 @@ pub struct Transmittance {
 /// Transmittance from `origin` (already offset) along unit `dir` for a distance `dist`
 /// (infinite for distant lights), ignoring primitives `skip_from` and `skip_to`.
 /// `None` when something opaque is in the way.
+///
+/// Inlined into the callers (`LightRay::arrive`): no call per shadow ray (a small scene's
+/// any-hit test is only a few hundred instructions), and where no pane can be crossed the
+/// caller sees the constant transmittance. The pane loop (`through_panes`) is left to the
+/// compiler: kept out of line, it cost the scenes with panes more than it saved.
+#[inline(always)]
 pub fn transmittance(
     world: &World,
     origin: Vec3,
@@ -40,6 +46,19 @@ pub fn transmittance(
             lobe_prob: 1.0,
         });
     }
+    through_panes(world, origin, dir, dist, skip_from, skip_to)
+}
+
+/// [`transmittance`] in a scene with panes: closest hits, one pane after another.
+#[inline]
+fn through_panes(
+    world: &World,
+    origin: Vec3,
+    dir: Vec3,
+    dist: f32,
+    skip_from: u32,
+    skip_to: u32,
+) -> Option<Transmittance> {
     let mut value = Vec3::ONE;
     let mut lobe_prob = 1.0;
     let mut o = origin;
