@@ -33,6 +33,9 @@ pub struct SurfaceHit {
 }
 
 impl SurfaceHit {
+    /// Inlined into the stages: its result, returned through memory, was copied out in
+    /// 16-byte loads just after it was written (perf: a stall at those loads).
+    #[inline(always)]
     pub fn new(world: &World, ray: &Ray, h: &Hit) -> Self {
         let pv = world.prim_vertices[h.prim as usize];
         let mesh = &world.scene.meshes[pv.mesh as usize];
@@ -173,7 +176,9 @@ pub struct Shading {
 
 impl Shading {
     /// Evaluate the material at `hit` seen from direction `wo` (unit, toward the viewer).
-    #[inline]
+    /// Inlined, as [`Shading::with_lobe_floor`] is: out of line, its result was
+    /// built on the stack and copied out.
+    #[inline(always)]
     pub fn new(world: &World, hit: &SurfaceHit, wo: Vec3) -> Self {
         Self::with_lobe_floor(world, hit, wo, 0.0)
     }
