@@ -52,6 +52,21 @@ pub enum Prev {
     Vertex { ctx: LightCtx, pdf: f32 },
 }
 
+impl Prev {
+    /// Become `Vertex { ctx, pdf }`, written field by field: assigned as a whole new value,
+    /// the state went through a stack temporary whose halves were read back across two
+    /// stores just made (a store-forwarding stall at every bounce, perf).
+    #[inline(always)]
+    pub fn set_vertex(&mut self, ctx: &LightCtx, pdf: f32) {
+        if let Prev::Vertex { ctx: c, pdf: p } = self {
+            *c = *ctx;
+            *p = pdf;
+        } else {
+            *self = Prev::Vertex { ctx: *ctx, pdf };
+        }
+    }
+}
+
 /// A path's throughput and depth bookkeeping, shared by every integrator.
 #[derive(Clone, Copy, Debug)]
 pub struct Walk {
@@ -197,7 +212,7 @@ pub fn radiance(
             (true, other) => other,
             (false, _) if bs.delta => Prev::Delta,
             (false, _) => Prev::Vertex {
-                ctx: sh.light_ctx(),
+                ctx: *sh.light_ctx(),
                 pdf: bs.pdf,
             },
         };
@@ -293,7 +308,7 @@ pub fn camera_sample(
                 (false, false) => (
                     2,
                     Prev::Vertex {
-                        ctx: sh.light_ctx(),
+                        ctx: *sh.light_ctx(),
                         pdf: bs.pdf,
                     },
                 ),

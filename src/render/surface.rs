@@ -168,6 +168,10 @@ pub struct Shading {
     /// The BSDF's lobe-selection probabilities for `wo_local`, computed once per vertex for
     /// the BSDF sample and every light sample's density.
     probs: LobeProbabilities,
+    /// What light selection needs of this point ([`Shading::light_ctx`]), built once with
+    /// the rest and lent out (it was assembled anew for each light sample and for the MIS
+    /// state, through stack temporaries).
+    ctx: LightCtx,
     /// Emitted radiance toward the viewer (front face only unless two-sided).
     pub le: Vec3,
     /// A back face of a one-sided material: black, no scattering, no emission.
@@ -235,6 +239,11 @@ impl Shading {
         let emits = !absorbing && (hit.front || mat.emission_two_sided);
         let le = if emits { point.emission } else { Vec3::ZERO };
         let wo_local = frame.to_local(wo);
+        let ctx = LightCtx {
+            p: hit.p,
+            n: ng,
+            transmits: bsdf.params.transparency > 0.0 && !bsdf.is_smooth(),
+        };
         Shading {
             hit: *hit,
             ng,
@@ -243,6 +252,7 @@ impl Shading {
             wo,
             wo_local,
             probs: bsdf.lobe_probabilities(wo_local),
+            ctx,
             le,
             absorbing,
         }
@@ -313,12 +323,8 @@ impl Shading {
     /// light from behind counts (only a rough transmission lobe evaluates there; a smooth
     /// pane's delta lobe cannot be reached by light sampling).
     #[inline]
-    pub fn light_ctx(&self) -> LightCtx {
-        LightCtx {
-            p: self.hit.p,
-            n: self.ng,
-            transmits: self.bsdf.params.transparency > 0.0 && !self.bsdf.is_smooth(),
-        }
+    pub fn light_ctx(&self) -> &LightCtx {
+        &self.ctx
     }
 
     /// Origin for a ray leaving this point in direction `dir`.

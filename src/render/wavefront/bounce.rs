@@ -87,10 +87,7 @@ pub fn shade(b: &mut Batch) {
         } else if bs.delta {
             path.prev = Prev::Delta;
         } else {
-            path.prev = Prev::Vertex {
-                ctx: sh.light_ctx(),
-                pdf: bs.pdf,
-            };
+            path.prev.set_vertex(sh.light_ctx(), bs.pdf);
         }
         if !path.walk.advance(&bs, u_rr, s.rr_depth) {
             dead.push(i as u32);

@@ -127,7 +127,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
                     (false, false) => (
                         2,
                         Prev::Vertex {
-                            ctx: sh.light_ctx(),
+                            ctx: *sh.light_ctx(),
                             pdf: bs.pdf,
                         },
                     ),
