@@ -59,7 +59,9 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
             let (pixel, s) = at(ci);
             Sampler::with_kind(set.sampler, set.seed ^ B_STREAM, pixel, s)
         };
-        let Some(hit) = *hit else {
+        // By reference: a copy of the hit was read back across two of the stores that made
+        // it (a store-forwarding stall at the first use of its normal, perf).
+        let Some(hit) = hit else {
             b.cams.push(Cam {
                 rec: SampleRecord::miss(world.lights.escaped_radiance(ray.dir)),
                 ..Cam::default()
@@ -68,7 +70,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
         };
         let wo = -ray.dir;
         let floor = if set.want_x { ps.lobe_floor } else { 0.0 };
-        let sh = Shading::with_lobe_floor(world, &hit, wo, floor);
+        let sh = Shading::with_lobe_floor(world, hit, wo, floor);
         let p = sh.bsdf.params;
         let behind = || {
             Ray::new(
@@ -94,7 +96,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
         let mut cam = Cam {
             rec: SampleRecord {
                 hit: true,
-                x: first_hit_x(&sh, &hit, &ray, to_camera),
+                x: first_hit_x(&sh, hit, &ray, to_camera),
                 ..SampleRecord::default()
             },
             weights: Some(*sh.bsdf.lobe_weights()),
