@@ -77,10 +77,34 @@ impl LobeProbabilities {
     /// so that each eligible lobe (diffuse and specular always, transmission where t > 0) has
     /// at least `floor`: `p = floor + (1 - n floor) p_estimate`, floor clamped to [0, 1/n].
     /// If every estimate is zero the eligible lobes are chosen uniformly.
+    ///
+    /// A lone diffuse lobe (no specular or transmission weight, a floor of +0, a positive
+    /// finite diffuse estimate) gets (1, 0, 0) whatever `cos_o`, without the Fresnel estimate:
+    /// the same bits as the general rule (`est_d / est_d` = 1, then `+0 + 1 * (±0 / est_d)` =
+    /// +0; a floor of -0 would keep a -0, hence its bits; test
+    /// `lone_diffuse_shortcut_is_the_general_rule`). The Cornell box's materials are all such.
     #[inline]
     pub fn new(w: &LobeWeights, cos_o: f32, floor: f32) -> Self {
-        let fresnel = luminance(schlick(w.f0, cos_o.clamp(0.0, 1.0)));
         let est_d = luminance(w.diffuse).max(0.0);
+        if w.specular == 0.0
+            && w.transmission == 0.0
+            && floor.to_bits() == 0
+            && est_d > 0.0
+            && est_d.is_finite()
+        {
+            return LobeProbabilities {
+                diffuse: 1.0,
+                specular: 0.0,
+                transmission: 0.0,
+            };
+        }
+        Self::general(w, cos_o, floor, est_d)
+    }
+
+    /// The rule of [`LobeProbabilities::new`], `est_d` = the diffuse estimate.
+    #[inline]
+    fn general(w: &LobeWeights, cos_o: f32, floor: f32, est_d: f32) -> Self {
+        let fresnel = luminance(schlick(w.f0, cos_o.clamp(0.0, 1.0)));
         let est_s = w.specular * fresnel.max(MIN_FRESNEL_ESTIMATE);
         let est_t = w.transmission * (1.0 - fresnel).max(MIN_FRESNEL_ESTIMATE);
         let has_t = w.transmission > 0.0;
@@ -103,5 +127,64 @@ impl LobeProbabilities {
             specular: floor + scale * s,
             transmission: if has_t { floor + scale * t } else { 0.0 },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shortcut of `new` gives the general rule's bits, on and around its conditions.
+    #[test]
+    fn lone_diffuse_shortcut_is_the_general_rule() {
+        let mut rng = 0x2545_f491_u32;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 17;
+            rng ^= rng << 5;
+            rng as f32 / u32::MAX as f32
+        };
+        let specials = [
+            0.0,
+            -0.0,
+            1e-38,
+            1e-45,
+            0.5,
+            1.0,
+            3e38,
+            f32::INFINITY,
+            f32::NAN,
+        ];
+        let bits = |p: LobeProbabilities| {
+            [p.diffuse, p.specular, p.transmission].map(|x| x.to_bits())
+        };
+        let mut shortcuts = 0;
+        for i in 0..20_000 {
+            let pick = |r: f32| specials[(r * specials.len() as f32) as usize % specials.len()];
+            let (a, b, c) = (next(), next(), next());
+            let diffuse = if i % 3 == 0 {
+                Vec3::new(pick(a), pick(b), pick(c))
+            } else {
+                Vec3::new(a, b, c)
+            };
+            let zero_or = |r: f32, x: f32| if r < 0.6 { if r < 0.3 { 0.0 } else { -0.0 } } else { x };
+            let w = LobeWeights {
+                diffuse,
+                specular: zero_or(next(), next()),
+                transmission: zero_or(next(), next()),
+                f0: Vec3::new(next(), next(), next()),
+            };
+            let cos_o = if i % 7 == 0 { pick(next()) } else { next() * 1.2 - 0.1 };
+            let floor = zero_or(next(), next() * 0.5);
+            let est_d = luminance(w.diffuse).max(0.0);
+            let fast = LobeProbabilities::new(&w, cos_o, floor);
+            let slow = LobeProbabilities::general(&w, cos_o, floor, est_d);
+            assert_eq!(bits(fast), bits(slow), "{w:?} cos_o {cos_o} floor {floor}");
+            let lone = w.specular == 0.0 && w.transmission == 0.0 && floor.to_bits() == 0;
+            if lone && est_d > 0.0 && est_d.is_finite() {
+                shortcuts += 1;
+            }
+        }
+        assert!(shortcuts > 1000, "the shortcut was taken {shortcuts} times");
     }
 }
