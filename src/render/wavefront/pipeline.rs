@@ -24,13 +24,13 @@ pub fn closest_hits<'r>(
     hits.clear();
     let mut ring: [Option<Hit>; LAG + 1] = [None; LAG + 1];
     for i in 0..n + LAG {
+        let mut h = None;
         if i < n {
             let (r, skip) = ray(i);
-            let h = world.intersect(r, skip);
+            h = world.intersect(r, skip);
             if let Some(h) = &h {
                 record(world, h.prim);
             }
-            ring[i % (LAG + 1)] = h;
         }
         // The hit found one ray ago: its vertices.
         if let Some(j) = i.checked_sub(1)
@@ -42,6 +42,12 @@ pub fn closest_hits<'r>(
         if let Some(j) = i.checked_sub(LAG) {
             let h = ring[j % (LAG + 1)];
             hits.push(h.map(|h| SurfaceHit::new(world, ray(j).0, &h)));
+        }
+        // Into its slot (not one the two steps above read) only now: copied out right after
+        // the traversal wrote it, it was read back across the traversal's stores (a
+        // store-forwarding stall, perf); by now they are done.
+        if i < n {
+            ring[i % (LAG + 1)] = h;
         }
     }
 }
