@@ -155,9 +155,8 @@ mod tests {
             f32::INFINITY,
             f32::NAN,
         ];
-        let bits = |p: LobeProbabilities| {
-            [p.diffuse, p.specular, p.transmission].map(|x| x.to_bits())
-        };
+        let bits =
+            |p: LobeProbabilities| [p.diffuse, p.specular, p.transmission].map(|x| x.to_bits());
         let mut shortcuts = 0;
         for i in 0..20_000 {
             let pick = |r: f32| specials[(r * specials.len() as f32) as usize % specials.len()];
@@ -167,14 +166,24 @@ mod tests {
             } else {
                 Vec3::new(a, b, c)
             };
-            let zero_or = |r: f32, x: f32| if r < 0.6 { if r < 0.3 { 0.0 } else { -0.0 } } else { x };
+            let zero_or = |r: f32, x: f32| {
+                if r < 0.6 {
+                    if r < 0.3 { 0.0 } else { -0.0 }
+                } else {
+                    x
+                }
+            };
             let w = LobeWeights {
                 diffuse,
                 specular: zero_or(next(), next()),
                 transmission: zero_or(next(), next()),
                 f0: Vec3::new(next(), next(), next()),
             };
-            let cos_o = if i % 7 == 0 { pick(next()) } else { next() * 1.2 - 0.1 };
+            let cos_o = if i % 7 == 0 {
+                pick(next())
+            } else {
+                next() * 1.2 - 0.1
+            };
             let floor = zero_or(next(), next() * 0.5);
             let est_d = luminance(w.diffuse).max(0.0);
             let fast = LobeProbabilities::new(&w, cos_o, floor);
