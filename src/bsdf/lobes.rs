@@ -137,13 +137,8 @@ mod tests {
     /// The shortcut of `new` gives the general rule's bits, on and around its conditions.
     #[test]
     fn lone_diffuse_shortcut_is_the_general_rule() {
-        let mut rng = 0x2545_f491_u32;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 17;
-            rng ^= rng << 5;
-            rng as f32 / u32::MAX as f32
-        };
+        let mut rng = crate::math::sampler::Sampler::new(0x2545_f491, 0, 0);
+        let mut next = || rng.next_1d();
         let specials = [
             0.0,
             -0.0,

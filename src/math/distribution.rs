@@ -243,13 +243,8 @@ mod tests {
     fn two_level_search_equals_binary_search() {
         // Peaked, flat, zero-run and tiny distributions; u on a fine grid, at every CDF
         // value and its float neighbours, and outside [0, 1).
-        let mut rng = 0x2545_f491_u32;
-        let mut next = || {
-            rng ^= rng << 13;
-            rng ^= rng >> 17;
-            rng ^= rng << 5;
-            rng as f32 / u32::MAX as f32
-        };
+        let mut rng = crate::math::sampler::Sampler::new(0x2545_f491, 0, 0);
+        let mut next = || rng.next_1d();
         let shapes: Vec<Vec<f32>> = vec![
             vec![1.0],
             vec![0.0, 0.0, 3.0],
