@@ -111,7 +111,7 @@ fn sample_entries(entries: &[[f32; 2]], coarse: &[f32], u: f32) -> (usize, f32, 
     }
     let p = pmf(i);
     let rem = if p > 0.0 {
-        ((u - entries[i][0]) / p).clamp(0.0, 1.0 - f32::EPSILON / 2.0)
+        ((u - entries[i][0]) / p).clamp(0.0, super::ONE_MINUS_EPS)
     } else {
         0.0
     };
@@ -269,7 +269,7 @@ mod tests {
                     f32::from_bits(c.to_bits() + 1),
                 ]);
             }
-            us.extend([-0.5, 1.0, 1.5, f32::NAN, 1.0 - f32::EPSILON / 2.0]);
+            us.extend([-0.5, 1.0, 1.5, f32::NAN, crate::math::ONE_MINUS_EPS]);
             for u in us {
                 assert_eq!(
                     count_at_or_below(&d.entries, &d.coarse, u),

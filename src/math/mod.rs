@@ -16,6 +16,10 @@ pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
 
 pub use frame::Frame;
 
+/// The largest `f32` below one: where a uniform number is reused (rescaled after a
+/// discrete choice), it is clamped to this to stay in [0, 1).
+pub const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
+
 /// Luminance of a linear Rec.709 colour.
 #[inline]
 pub fn luminance(c: Vec3) -> f32 {

@@ -1,7 +1,7 @@
 //! The bounds of up to eight clusters side by side (structure of arrays, one lane per
 //! cluster) and their eight importances in one SIMD pass ([`Bounds8::importance`]): a node's
 //! (up to four) children in lanes 0..4 and, in lanes 4..8, the children of one of them, so
-//! that the walk learns two levels' probabilities from one pass (see `tree.rs`).
+//! that the walk learns two levels' probabilities from one pass (see `tree/`).
 //!
 //! The lanes are [`F32x8`] (one AVX register where the CPU has AVX2, eight-element arrays
 //! elsewhere). Every lane makes the floating-point operations of [`NodeBounds::importance`]
@@ -159,20 +159,17 @@ impl Bounds8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::sampler::Sampler;
     use crate::math::simd::{Isa, Portable};
     use crate::render::lights::bounds::LightBounds;
     use glam::Vec3;
     use std::f32::consts::PI;
 
-    /// A small deterministic generator (no dependency for a test).
-    struct Lcg(u64);
-    impl Lcg {
+    /// Random clusters and receivers from the project's independent sampler.
+    struct Rng(Sampler);
+    impl Rng {
         fn f(&mut self) -> f32 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
+            self.0.next_1d()
         }
         fn v(&mut self, s: f32) -> Vec3 {
             Vec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s
@@ -194,7 +191,7 @@ mod tests {
         if !avx2 {
             eprintln!("no AVX2 on this CPU: only the portable lanes are checked");
         }
-        let mut r = Lcg(7);
+        let mut r = Rng(Sampler::new(7, 0, 0));
         let mut lit = 0;
         for case in 0..20_000 {
             let n = [1 + case % 4, (case / 4) % 5];

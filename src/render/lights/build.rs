@@ -1,5 +1,5 @@
 //! The binary build of the light hierarchy: the surface-area-orientation heuristic of Conty
-//! Estevez & Kulla 2018 over bucketed centroids, median splits deep down. `tree.rs`
+//! Estevez & Kulla 2018 over bucketed centroids, median splits deep down. `tree/`
 //! collapses its result into the four-wide tree it samples; nothing here is read while
 //! rendering.
 

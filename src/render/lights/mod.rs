@@ -18,7 +18,7 @@
 //!   a visibility-like estimate taken with probability p has relative variance 1/p - 1,
 //!   1.1 for the living room's sun at the power rule's p = 0.48, 3.2 at half of that. The
 //!   price of splitting is one more shadow ray per vertex.)
-//! - The finite lights sit in a light hierarchy (`tree.rs`, Conty Estevez & Kulla 2018):
+//! - The finite lights sit in a light hierarchy (`tree/`, Conty Estevez & Kulla 2018):
 //!   each is chosen with a probability that follows its importance at the point, from
 //!   distance, the emitters' orientation and the receiver's normal (`bounds.rs`).
 //! - Among the distant lights that can reach the point, one is chosen in proportion to its
@@ -50,7 +50,7 @@ mod tree;
 
 use crate::accel::Triangle;
 use crate::math::distribution::Distribution1D;
-use crate::math::{luminance, warp};
+use crate::math::{ONE_MINUS_EPS, luminance, warp};
 use crate::render::world::PrimRef;
 use crate::scene::{Light, Scene};
 use bounds::LightBounds;
@@ -518,8 +518,6 @@ impl LightSet {
         (ls.pdf > 0.0).then_some(ls)
     }
 }
-
-const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// Power heuristic (beta = 2) weight of strategy `a` against `b`.
 #[inline]

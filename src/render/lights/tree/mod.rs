@@ -194,7 +194,5 @@ impl LightTree {
     }
 }
 
-const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
-
 #[cfg(test)]
 mod tests;

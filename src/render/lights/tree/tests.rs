@@ -2,6 +2,8 @@
 //! walks' bits, the favoured children's lanes, the collapsed shape.
 
 use super::*;
+use crate::math::ONE_MINUS_EPS;
+use crate::math::sampler::Sampler;
 use glam::Vec3;
 
 fn point(p: Vec3, phi: f32) -> LightBounds {
@@ -175,13 +177,8 @@ fn avx_walks_give_the_portable_bits() {
     if !(Isa::detect() == Isa::Avx2) {
         eprintln!("no AVX on this CPU: only the portable walk runs");
     }
-    let mut state = 99u64;
-    let mut rnd = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rng = Sampler::new(99, 0, 0);
+    let mut rnd = || rng.next_1d();
     let mut lit = 0;
     for _ in 0..20_000 {
         let ctx = LightCtx {
@@ -299,13 +296,8 @@ fn favoured_lanes_give_a_pass_per_node_bits() {
         }
         pmf
     };
-    let mut state = 5u64;
-    let mut rnd = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 40) as f32 / (1u64 << 24) as f32
-    };
+    let mut rng = Sampler::new(5, 0, 0);
+    let mut rnd = || rng.next_1d();
     let (mut favoured, mut lit) = (0, 0);
     for _ in 0..3000 {
         let ctx = LightCtx {

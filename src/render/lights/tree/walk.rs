@@ -4,7 +4,8 @@
 //! Both take each node's probabilities from [`LightTree::child_probs`], which reads the
 //! importances of a favoured child's children from its parent's pass where the walk has them.
 
-use super::{LEAF, LightTree, MAX_LEVEL, NO_FAV, Node, ONE_MINUS_EPS};
+use super::{LEAF, LightTree, MAX_LEVEL, NO_FAV, Node};
+use crate::math::ONE_MINUS_EPS;
 use crate::math::simd::F32x8;
 use crate::render::lights::LightCtx;
 use glam::Vec4;
