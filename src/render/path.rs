@@ -53,11 +53,28 @@ pub enum Prev {
 }
 
 impl Prev {
+    /// The state after a bounce that sampled `bs` at a vertex whose light-selection context
+    /// is `ctx`: panes multiply the density of the last non-delta vertex, other delta lobes
+    /// leave no density, the rest make this vertex the last. Updated in place (see
+    /// [`Prev::set_vertex`]).
+    #[inline(always)]
+    pub fn after_bounce(&mut self, bs: &BsdfSample, ctx: &LightCtx) {
+        if crosses_pane(bs) {
+            if let Prev::Vertex { pdf, .. } = self {
+                *pdf *= bs.pdf;
+            }
+        } else if bs.delta {
+            *self = Prev::Delta;
+        } else {
+            self.set_vertex(ctx, bs.pdf);
+        }
+    }
+
     /// Become `Vertex { ctx, pdf }`, written field by field: assigned as a whole new value,
     /// the state went through a stack temporary whose halves were read back across two
     /// stores just made (a store-forwarding stall at every bounce, perf).
     #[inline(always)]
-    pub fn set_vertex(&mut self, ctx: &LightCtx, pdf: f32) {
+    fn set_vertex(&mut self, ctx: &LightCtx, pdf: f32) {
         if let Prev::Vertex { ctx: c, pdf: p } = self {
             *c = *ctx;
             *p = pdf;
@@ -203,19 +220,7 @@ pub fn radiance(
         if at_limit && !crosses_pane(&bs) {
             break;
         }
-        // MIS state: panes multiply the density of the last non-delta vertex.
-        prev = match (crosses_pane(&bs), prev) {
-            (true, Prev::Vertex { ctx, pdf }) => Prev::Vertex {
-                ctx,
-                pdf: pdf * bs.pdf,
-            },
-            (true, other) => other,
-            (false, _) if bs.delta => Prev::Delta,
-            (false, _) => Prev::Vertex {
-                ctx: *sh.light_ctx(),
-                pdf: bs.pdf,
-            },
-        };
+        prev.after_bounce(&bs, sh.light_ctx());
         if !walk.advance(&bs, u_rr, s.rr_depth) {
             break;
         }

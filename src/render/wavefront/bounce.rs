@@ -77,18 +77,7 @@ pub fn shade(b: &mut Batch) {
             dead.push(i as u32);
             continue;
         }
-        // MIS state: panes multiply the density of the last non-delta vertex. Updated in
-        // place: a new state built as a whole was copied in other widths than its fields were
-        // written (a store-forwarding stall, perf).
-        if crosses_pane(&bs) {
-            if let Prev::Vertex { pdf, .. } = &mut path.prev {
-                *pdf *= bs.pdf;
-            }
-        } else if bs.delta {
-            path.prev = Prev::Delta;
-        } else {
-            path.prev.set_vertex(sh.light_ctx(), bs.pdf);
-        }
+        path.prev.after_bounce(&bs, sh.light_ctx());
         if !path.walk.advance(&bs, u_rr, s.rr_depth) {
             dead.push(i as u32);
             continue;
