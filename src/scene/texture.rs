@@ -374,6 +374,32 @@ mod tests {
         }
     }
 
+    /// A `w` x `h` texture of `texels` under every filter and pair of wrap modes.
+    fn every_filter_and_wrap(w: u32, h: u32, texels: &Texels) -> Vec<Texture> {
+        let modes = [
+            WrapMode::Repeat,
+            WrapMode::MirroredRepeat,
+            WrapMode::ClampToEdge,
+        ];
+        let mut all = Vec::new();
+        for filter in [Filter::Bilinear, Filter::Nearest] {
+            for wrap_s in modes {
+                for wrap_t in modes {
+                    all.push(Texture {
+                        name: "t".into(),
+                        width: w,
+                        height: h,
+                        texels: texels.clone(),
+                        wrap_s,
+                        wrap_t,
+                        filter,
+                    });
+                }
+            }
+        }
+        all
+    }
+
     /// A palette texture filters to the bits of its 8-bit texels, for every filter and wrap.
     #[test]
     fn palette_lookup_equals_rgba8_lookup_bit_for_bit() {
@@ -391,47 +417,33 @@ mod tests {
         let data: Vec<[u8; 4]> = (0..w * h)
             .map(|_| colours[next() as usize % colours.len()])
             .collect();
-        let modes = [
-            WrapMode::Repeat,
-            WrapMode::MirroredRepeat,
-            WrapMode::ClampToEdge,
-        ];
+        let texels = Texels::Rgba8 {
+            data,
+            colour: Table8::SrgbDiv,
+            alpha: Table8::Div,
+        };
         let mut checked = 0;
-        for filter in [Filter::Bilinear, Filter::Nearest] {
-            for wrap_s in modes {
-                for wrap_t in modes {
-                    let t = Texture {
-                        name: "t".into(),
-                        width: w,
-                        height: h,
-                        texels: Texels::Rgba8 {
-                            data: data.clone(),
-                            colour: Table8::SrgbDiv,
-                            alpha: Table8::Div,
-                        },
-                        wrap_s,
-                        wrap_t,
-                        filter,
-                    };
-                    let mut p = t.clone();
-                    p.texels.compact();
-                    assert!(matches!(p.texels, Texels::Pal8 { .. }));
-                    for k in 0..2000 {
-                        let r = |x: u64| (x >> 40) as f32 / (1u64 << 24) as f32 * 5.0 - 2.0;
-                        let uv = if k == 0 {
-                            Vec2::new(f32::NAN, 0.5)
-                        } else {
-                            Vec2::new(r(next()), r(next()))
-                        };
-                        let (a, b) = (p.sample(uv), t.sample(uv));
-                        assert_eq!(
-                            a.to_array().map(f32::to_bits),
-                            b.to_array().map(f32::to_bits),
-                            "{filter:?} {wrap_s:?}/{wrap_t:?} uv {uv}"
-                        );
-                        checked += 1;
-                    }
-                }
+        for t in every_filter_and_wrap(w, h, &texels) {
+            let mut p = t.clone();
+            p.texels.compact();
+            assert!(matches!(p.texels, Texels::Pal8 { .. }));
+            for k in 0..2000 {
+                let r = |x: u64| (x >> 40) as f32 / (1u64 << 24) as f32 * 5.0 - 2.0;
+                let uv = if k == 0 {
+                    Vec2::new(f32::NAN, 0.5)
+                } else {
+                    Vec2::new(r(next()), r(next()))
+                };
+                let (a, b) = (p.sample(uv), t.sample(uv));
+                assert_eq!(
+                    a.to_array().map(f32::to_bits),
+                    b.to_array().map(f32::to_bits),
+                    "{:?} {:?}/{:?} uv {uv}",
+                    t.filter,
+                    t.wrap_s,
+                    t.wrap_t
+                );
+                checked += 1;
             }
         }
         assert_eq!(checked, 36_000);
@@ -447,11 +459,6 @@ mod tests {
             state ^= state << 17;
             state
         };
-        let modes = [
-            WrapMode::Repeat,
-            WrapMode::MirroredRepeat,
-            WrapMode::ClampToEdge,
-        ];
         let mut checked = 0usize;
         for (w, h) in [(1u32, 1u32), (2, 1), (3, 5), (7, 4), (64, 32)] {
             let data: Vec<[u8; 4]> = (0..w * h)
@@ -476,60 +483,49 @@ mod tests {
                     .iter()
                     .map(|p| Vec4::new(c(p[0]), c(p[1]), c(p[2]), unorm(alpha, p[3])))
                     .collect();
-                for filter in [Filter::Bilinear, Filter::Nearest] {
-                    for wrap_s in modes {
-                        for wrap_t in modes {
-                            let t = Texture {
-                                name: "t".into(),
-                                width: w,
-                                height: h,
-                                texels: Texels::Rgba8 {
-                                    data: data.clone(),
-                                    colour,
-                                    alpha,
-                                },
-                                wrap_s,
-                                wrap_t,
-                                filter,
-                            };
-                            let mut uvs: Vec<Vec2> = (0..400)
-                                .map(|_| {
-                                    let r = |x: u64| (x >> 40) as f32 / (1u64 << 24) as f32;
-                                    Vec2::new(r(next()) * 6.0 - 3.0, r(next()) * 6.0 - 3.0)
-                                })
-                                .collect();
-                            // Texel centres and edges, far and non-finite coordinates.
-                            for k in -2..=2 * w.max(h) as i32 + 2 {
-                                let u = k as f32 * 0.5 / w as f32;
-                                uvs.push(Vec2::new(u, k as f32 * 0.5 / h as f32));
-                                uvs.push(Vec2::new(u, 1.0 - u));
-                            }
-                            uvs.extend([
-                                Vec2::new(1e7, 0.5),
-                                Vec2::new(f32::NAN, 0.5),
-                                Vec2::new(0.5, f32::INFINITY),
-                                Vec2::new(-1e5, 3e5),
-                                Vec2::new(-0.0, 1.0),
-                            ]);
-                            // The float storage goes through the same filter.
-                            let tf = Texture {
-                                texels: Texels::F32(floats.clone()),
-                                ..t.clone()
-                            };
-                            for uv in uvs {
-                                let want = reference_sample(&t, &floats, uv);
-                                for got in [t.sample(uv), tf.sample(uv)] {
-                                    for k in 0..4 {
-                                        assert_eq!(
-                                            got[k].to_bits(),
-                                            want[k].to_bits(),
-                                            "{w}x{h} {colour:?}/{alpha:?} {filter:?} {wrap_s:?}/{wrap_t:?} uv {uv} channel {k}"
-                                        );
-                                    }
-                                }
-                                checked += 1;
+                let texels = Texels::Rgba8 {
+                    data: data.clone(),
+                    colour,
+                    alpha,
+                };
+                for t in every_filter_and_wrap(w, h, &texels) {
+                    let (filter, wrap_s, wrap_t) = (t.filter, t.wrap_s, t.wrap_t);
+                    let mut uvs: Vec<Vec2> = (0..400)
+                        .map(|_| {
+                            let r = |x: u64| (x >> 40) as f32 / (1u64 << 24) as f32;
+                            Vec2::new(r(next()) * 6.0 - 3.0, r(next()) * 6.0 - 3.0)
+                        })
+                        .collect();
+                    // Texel centres and edges, far and non-finite coordinates.
+                    for k in -2..=2 * w.max(h) as i32 + 2 {
+                        let u = k as f32 * 0.5 / w as f32;
+                        uvs.push(Vec2::new(u, k as f32 * 0.5 / h as f32));
+                        uvs.push(Vec2::new(u, 1.0 - u));
+                    }
+                    uvs.extend([
+                        Vec2::new(1e7, 0.5),
+                        Vec2::new(f32::NAN, 0.5),
+                        Vec2::new(0.5, f32::INFINITY),
+                        Vec2::new(-1e5, 3e5),
+                        Vec2::new(-0.0, 1.0),
+                    ]);
+                    // The float storage goes through the same filter.
+                    let tf = Texture {
+                        texels: Texels::F32(floats.clone()),
+                        ..t.clone()
+                    };
+                    for uv in uvs {
+                        let want = reference_sample(&t, &floats, uv);
+                        for got in [t.sample(uv), tf.sample(uv)] {
+                            for k in 0..4 {
+                                assert_eq!(
+                                    got[k].to_bits(),
+                                    want[k].to_bits(),
+                                    "{w}x{h} {colour:?}/{alpha:?} {filter:?} {wrap_s:?}/{wrap_t:?} uv {uv} channel {k}"
+                                );
                             }
                         }
+                        checked += 1;
                     }
                 }
             }
