@@ -53,6 +53,24 @@ pub enum Prev {
 }
 
 impl Prev {
+    /// The depth and MIS state of the path that the first hit's BSDF sample `bs` continues
+    /// (the first hit's light-selection context `ctx`): through a pane the camera's (depth 1,
+    /// as if the pane were not there), after another delta lobe no density, else this vertex.
+    #[inline(always)]
+    pub fn after_first_hit(bs: &BsdfSample, ctx: &LightCtx) -> (u32, Prev) {
+        match (crosses_pane(bs), bs.delta) {
+            (true, _) => (1, Prev::Camera),
+            (false, true) => (2, Prev::Delta),
+            (false, false) => (
+                2,
+                Prev::Vertex {
+                    ctx: *ctx,
+                    pdf: bs.pdf,
+                },
+            ),
+        }
+    }
+
     /// The state after a bounce that sampled `bs` at a vertex whose light-selection context
     /// is `ctx`: panes multiply the density of the last non-delta vertex, other delta lobes
     /// leave no density, the rest make this vertex the last. Updated in place (see
@@ -306,18 +324,7 @@ pub fn camera_sample(
             .sample(u_lobe, u)
             .filter(|(_, bs)| !at_limit || crosses_pane(bs));
         if let Some((wi, bs)) = sampled {
-            let cross = crosses_pane(&bs);
-            let (depth, prev) = match (cross, bs.delta) {
-                (true, _) => (1, Prev::Camera),
-                (false, true) => (2, Prev::Delta),
-                (false, false) => (
-                    2,
-                    Prev::Vertex {
-                        ctx: *sh.light_ctx(),
-                        pdf: bs.pdf,
-                    },
-                ),
-            };
+            let (depth, prev) = Prev::after_first_hit(&bs, sh.light_ctx());
             let next = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
             let li = radiance(world, s, next, hit.prim, depth, prev, sampler);
             add(&bs.kernel_weights, li);

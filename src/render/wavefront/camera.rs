@@ -123,17 +123,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
                 .sample(u_lobe, u)
                 .filter(|(_, bs)| !at_limit || crosses_pane(bs));
             if let Some((wi, bs)) = sampled {
-                let (depth, prev) = match (crosses_pane(&bs), bs.delta) {
-                    (true, _) => (1, Prev::Camera),
-                    (false, true) => (2, Prev::Delta),
-                    (false, false) => (
-                        2,
-                        Prev::Vertex {
-                            ctx: *sh.light_ctx(),
-                            pdf: bs.pdf,
-                        },
-                    ),
-                };
+                let (depth, prev) = Prev::after_first_hit(&bs, sh.light_ctx());
                 let next = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
                 cam.main_kw = bs.kernel_weights;
                 b.paths.push(PathState::new(
