@@ -109,6 +109,17 @@ impl Accel {
         }
     }
 
+    /// The backend this structure is.
+    pub fn backend(&self) -> Backend {
+        match self {
+            Accel::Bvh(_) => Backend::Bvh,
+            Accel::Bvh2(_) => Backend::Bvh2,
+            Accel::Wide(_) => Backend::Wide,
+            #[cfg(feature = "embree")]
+            Accel::Embree(_) => Backend::Embree,
+        }
+    }
+
     /// Is anything that `accept` accepts in `[0, ray.tmax)`? (Any-hit: stops at the first.)
     #[inline]
     pub fn occluded<F: FnMut(u32, f32, f32) -> bool>(&self, ray: &Ray, accept: F) -> bool {

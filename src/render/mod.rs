@@ -1,5 +1,6 @@
 //! Rendering: the scene prepared for tracing (`world`), surfaces and the shading-normal
-//! policy (`surface`), lights (`lights`), shadow rays through panes (`shadow`), the path
+//! policy (`surface`), lights (`lights`), shadow rays through panes (`shadow`, with the panes' own structure
+//! `panes`), the path
 //! tracer with its first-hit buffers (`path`), the naive cross-check (`naive`), cameras,
 //! film accumulation and the pass loop that drives them (this file).
 //!
@@ -12,6 +13,7 @@ pub mod film;
 pub mod lights;
 pub mod naive;
 pub mod nee;
+pub mod panes;
 pub mod path;
 pub mod shadow;
 pub mod surface;

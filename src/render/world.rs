@@ -11,6 +11,7 @@ use crate::accel::{Accel, Backend, Hit, Ray, Triangle};
 use crate::bsdf::Bsdf;
 use crate::math::sampler::{hash_combine, u32_to_unit};
 use crate::render::lights::{LightSampler, LightSet};
+use crate::render::panes::Panes;
 use crate::render::surface::SurfaceHit;
 use crate::scene::material::SurfacePoint;
 use crate::scene::{AlphaMode, Scene};
@@ -51,6 +52,9 @@ pub struct World<'s> {
     pub may_transmit: Vec<bool>,
     /// Can any shadow ray pass through anything? If not, shadow rays are any-hit tests.
     pub any_transmit: bool,
+    /// The pane triangles on their own (shadow rays ask it what lies before an occluder);
+    /// `Some` exactly when `any_transmit`.
+    pub panes: Option<Panes>,
     /// Per material without textures: its evaluated parameters and BSDF, made once.
     constant: Vec<Option<(SurfacePoint, Bsdf)>>,
     pub lights: LightSet,
@@ -157,7 +161,7 @@ impl<'s> World<'s> {
                 })
             })
             .collect();
-        let prim_material = prims
+        let prim_material: Vec<u32> = prims
             .iter()
             .map(|p| scene.meshes[p.mesh as usize].material)
             .collect();
@@ -169,6 +173,7 @@ impl<'s> World<'s> {
             })
             .collect();
         let lights = LightSet::new(scene, &prims, &triangles, radius, light_sampler);
+        let panes = Panes::build(accel.backend(), &triangles, &prim_material, &may_transmit);
         World {
             scene,
             accel,
@@ -178,7 +183,8 @@ impl<'s> World<'s> {
             prim_material,
             any_alpha: alpha_test.iter().any(|&a| a),
             alpha_test,
-            any_transmit: may_transmit.iter().any(|&t| t),
+            any_transmit: panes.is_some(),
+            panes,
             may_transmit,
             constant,
             lights,
