@@ -210,6 +210,22 @@ impl Distribution2D {
         (uv, py * px * (self.width * self.height) as f32)
     }
 
+    /// Ask for the cache lines of the entries [`Distribution2D::sample`] at `u` reads last: the
+    /// block of its row that holds the sampled column (the row's search up to that block runs
+    /// here). A hint for a sample some paths ahead: it changes no result.
+    #[inline]
+    pub fn prefetch_sample(&self, u: glam::Vec2) {
+        let (y, _, _) = self.marginal.sample(u.y);
+        let (entries, coarse) = self.row(y);
+        let j = coarse.iter().map(|&c| (c <= u.x) as u32).sum::<u32>() as usize;
+        let lo = j.saturating_sub(1) * BLOCK;
+        let hi = (lo + BLOCK).min(entries.len()) - 1;
+        if let (Some(a), Some(b)) = (entries.get(lo), entries.get(hi)) {
+            crate::math::prefetch::prefetch(a);
+            crate::math::prefetch::prefetch(b);
+        }
+    }
+
     /// Density at (u, v) with respect to area on [0,1)^2.
     #[inline]
     pub fn pdf(&self, uv: glam::Vec2) -> f32 {

@@ -117,6 +117,17 @@ impl EnvSampler {
         }
     }
 
+    /// Ask for the cache lines of the sampling distribution that [`EnvSampler::sample`] at
+    /// `u` will read (a large map's are misses, perf on the large interior), for a path some
+    /// lanes ahead (`wavefront::pipeline::environment_ahead`). A hint only. (Its texels too,
+    /// tried: the bilinear lookup's misses fell, but the stage was no faster.)
+    #[inline]
+    pub fn prefetch_sample(&self, u: Vec2) {
+        if let Some(d) = &self.dist {
+            d.prefetch_sample(u);
+        }
+    }
+
     pub fn pdf(&self, dir: Vec3) -> f32 {
         match &self.dist {
             None => warp::uniform_sphere_pdf(),

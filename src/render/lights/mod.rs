@@ -347,6 +347,15 @@ impl LightSet {
         &self.groups
     }
 
+    /// The position in [`LightSet::groups`] of the group whose sample may choose the
+    /// environment map (for prefetching its sample ahead), if the scene has one.
+    pub fn environment_group(&self) -> Option<usize> {
+        self.env.as_ref()?;
+        self.groups
+            .iter()
+            .position(|g| matches!(g, LightGroup::All | LightGroup::Distant))
+    }
+
     /// The group whose sample may choose light `light`.
     pub fn group_of(&self, light: u32) -> LightGroup {
         match self.strategy {

@@ -18,9 +18,19 @@ pub fn shade(b: &mut Batch) {
     uniforms::bounce_numbers(b.settings.sampler, samplers, b.isa, &mut b.lanes);
     let numbers = b.lanes.numbers();
     let (hits, dead) = (&b.hits, &mut b.dead);
-    for (i, (path, hit)) in b.paths.iter_mut().zip(hits).enumerate() {
+    let n = b.paths.len().min(hits.len());
+    for (i, hit) in hits.iter().enumerate().take(n) {
         let u = |c: usize| numbers.at(i, c);
         super::pipeline::texels_ahead(world, hits, i);
+        super::pipeline::environment_ahead(
+            world,
+            n,
+            i,
+            |j| Vec2::new(numbers.at(j, 1), numbers.at(j, 2)),
+            |j| &b.paths[j].sampler,
+            uniforms::BOUNCE as u32,
+        );
+        let path = &mut b.paths[i];
         let beta = path.walk.beta;
         let Some(hit) = hit else {
             let ray = &path.ray;

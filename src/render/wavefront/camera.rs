@@ -50,6 +50,14 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
     let lanes = rays.iter().zip(&hits).zip(&samplers);
     for (k, ((&ray, hit), sampler)) in lanes.enumerate() {
         super::pipeline::texels_ahead(world, &hits, k);
+        super::pipeline::environment_ahead(
+            world,
+            n,
+            k,
+            |j| Vec2::new(numbers.at(j, 3), numbers.at(j, 4)),
+            |j| &samplers[j],
+            2 + uniforms::BOUNCE as u32,
+        );
         let mut sampler = sampler.clone();
         sampler.skip(2);
         // The first hit's bounce numbers (after the two of the jitter).

@@ -7,6 +7,7 @@
 
 use crate::accel::{Hit, Ray};
 use crate::math::prefetch::prefetch;
+use crate::math::sampler::Sampler;
 use crate::render::surface::SurfaceHit;
 use crate::render::world::World;
 
@@ -66,6 +67,44 @@ pub fn texels_ahead(world: &World, hits: &[Option<SurfaceHit>], k: usize) {
         let scene = world.scene;
         scene.materials[ahead.material as usize].prefetch(&scene.textures, &ahead.uv);
     }
+}
+
+/// How many lanes ahead the camera and shade stages ask for an environment sample's lines.
+const ENV_AHEAD: usize = 4;
+
+/// Ask for the cache lines the environment sample of the path [`ENV_AHEAD`] lanes after lane
+/// `k` will read (the sampling distribution's entries and the texels there: a large map's are
+/// misses, perf on the large interior), so that they overlap lane `k`'s work. Its numbers are
+/// those next-event estimation will draw: the first light group's in the stage's lanes
+/// (`first(j)`), a later group's from the path's sampler (`sampler(j)`, `drawn` dimensions
+/// before the groups' numbers), three per group (`nee::light_requests`). Which distant light
+/// that sample chooses depends on the point: the lines are asked for whichever it is. A hint
+/// only.
+#[inline(always)]
+pub fn environment_ahead<'s>(
+    world: &World,
+    n: usize,
+    k: usize,
+    first: impl Fn(usize) -> glam::Vec2,
+    sampler: impl Fn(usize) -> &'s Sampler,
+    drawn: u32,
+) {
+    let j = k + ENV_AHEAD;
+    let (Some(g), Some(env)) = (world.lights.environment_group(), world.lights.environment())
+    else {
+        return;
+    };
+    if j >= n {
+        return;
+    }
+    let u = if g == 0 {
+        first(j)
+    } else {
+        let mut s = sampler(j).clone();
+        s.skip(drawn + 3 * (g as u32 - 1) + 1);
+        s.next_2d()
+    };
+    env.prefetch_sample(u);
 }
 
 /// The first link: the primitive's vertex record and its triangle.
