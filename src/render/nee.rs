@@ -6,7 +6,6 @@
 //! same bits.
 
 use crate::bsdf::Kernels;
-use crate::math::sampler::Sampler;
 use crate::render::lights::{LightGroup, power_heuristic};
 use crate::render::shadow::transmittance;
 use crate::render::surface::{Shading, offset_origin};
@@ -105,22 +104,18 @@ pub fn light_request(
 
 /// The light requests of next-event estimation at `sh`, one per light group of the scene
 /// (`lights::LightGroup`): the first group from `first` (numbers drawn before the BSDF
-/// sample's), the others from `sampler` (three dimensions each, used or not, so the stream
-/// stays aligned; a scene with one group draws what it always did). `push` receives each
-/// request that gets as far as a shadow ray.
+/// sample's), each other from `later(g)` (group `g`'s three numbers, 1-D then 2-D, drawn after
+/// the BSDF sample's, used or not, so the stream stays aligned; a scene with one group draws
+/// what it always did). `push` receives each request that gets as far as a shadow ray.
 pub fn light_requests(
     world: &World,
     sh: &Shading,
     first: (f32, Vec2),
-    sampler: &mut Sampler,
+    mut later: impl FnMut(usize) -> (f32, Vec2),
     mut push: impl FnMut(LightRay, Kernels),
 ) {
     for (gi, &group) in world.lights.groups().iter().enumerate() {
-        let (u_sel, u) = if gi == 0 {
-            first
-        } else {
-            (sampler.next_1d(), sampler.next_2d())
-        };
+        let (u_sel, u) = if gi == 0 { first } else { later(gi) };
         if let Some((light, k)) = light_request(world, sh, group, u_sel, u) {
             push(light, k);
         }

@@ -169,7 +169,8 @@ fn direct(
     sampler: &mut Sampler,
     mut add: impl FnMut(&Kernels, Vec3),
 ) {
-    light_requests(world, sh, first, sampler, |light, k| {
+    let later = |_| (sampler.next_1d(), sampler.next_2d());
+    light_requests(world, sh, first, later, |light, k| {
         if let Some(c) = light.arrive(world) {
             add(&k, c);
         }

@@ -15,21 +15,18 @@ use glam::{Vec2, Vec3};
 pub fn shade(b: &mut Batch) {
     let (world, s) = (b.world, b.ps);
     let samplers = b.paths.iter().map(|p| &p.sampler);
-    uniforms::bounce_numbers(b.settings.sampler, samplers, b.isa, &mut b.lanes);
+    let later = uniforms::later_groups(world);
+    uniforms::bounce_numbers(b.settings.sampler, samplers, b.isa, &mut b.lanes, later);
     let numbers = b.lanes.numbers();
     let (hits, dead) = (&b.hits, &mut b.dead);
     let n = b.paths.len().min(hits.len());
     for (i, hit) in hits.iter().enumerate().take(n) {
         let u = |c: usize| numbers.at(i, c);
         super::pipeline::texels_ahead(world, hits, i);
-        super::pipeline::environment_ahead(
-            world,
-            n,
-            i,
-            |j| Vec2::new(numbers.at(j, 1), numbers.at(j, 2)),
-            |j| &b.paths[j].sampler,
-            uniforms::BOUNCE as u32,
-        );
+        super::pipeline::environment_ahead(world, n, i, |j, g| match g {
+            0 => Vec2::new(numbers.at(j, 1), numbers.at(j, 2)),
+            _ => uniforms::later_group(|c| numbers.at(j, c), g).1,
+        });
         let path = &mut b.paths[i];
         let beta = path.walk.beta;
         let Some(hit) = hit else {
@@ -56,8 +53,8 @@ pub fn shade(b: &mut Batch) {
             continue;
         }
         // Light sampling: the first group's numbers at dimensions d..d+3, the BSDF sample's
-        // at the next four, any other group's after them; the shadow rays go into the
-        // stage's batch.
+        // at the next four, any other group's after them (all in the stage's lanes); the
+        // shadow rays go into the stage's batch.
         let (first, u_bsdf) = if !at_limit {
             path.sampler.skip(3);
             let first = (u(0), Vec2::new(u(1), u(2)));
@@ -68,7 +65,9 @@ pub fn shade(b: &mut Batch) {
         path.sampler.skip(4);
         if let Some(first) = first {
             let shadows = &mut b.shadows;
-            light_requests(world, &sh, first, &mut path.sampler, |light, k| {
+            path.sampler.skip((uniforms::LATER_GROUP * later) as u32);
+            let later = |g| uniforms::later_group(u, g);
+            light_requests(world, &sh, first, later, |light, k| {
                 let bf = beta * sh.bsdf.combine(&k);
                 let target = Target::Path {
                     index: i as u32,

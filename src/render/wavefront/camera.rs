@@ -31,7 +31,8 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
         let (pixel, s) = at(k);
         Sampler::with_kind(set.sampler, set.seed, pixel, s)
     }));
-    uniforms::camera_numbers(set.sampler, samplers.iter(), b.isa, &mut b.lanes);
+    let later = uniforms::later_groups(b.world);
+    uniforms::camera_numbers(set.sampler, samplers.iter(), b.isa, &mut b.lanes, later);
     let numbers = b.lanes.numbers();
     rays.clear();
     rays.extend((0..n).map(|k| {
@@ -50,14 +51,10 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
     let lanes = rays.iter().zip(&hits).zip(&samplers);
     for (k, ((&ray, hit), sampler)) in lanes.enumerate() {
         super::pipeline::texels_ahead(world, &hits, k);
-        super::pipeline::environment_ahead(
-            world,
-            n,
-            k,
-            |j| Vec2::new(numbers.at(j, 3), numbers.at(j, 4)),
-            |j| &samplers[j],
-            2 + uniforms::BOUNCE as u32,
-        );
+        super::pipeline::environment_ahead(world, n, k, |j, g| match g {
+            0 => Vec2::new(numbers.at(j, 3), numbers.at(j, 4)),
+            _ => uniforms::later_group(|c| numbers.at(j, 2 + c), g).1,
+        });
         let mut sampler = sampler.clone();
         sampler.skip(2);
         // The first hit's bounce numbers (after the two of the jitter).
@@ -121,7 +118,9 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
             sampler.skip(4);
             if let Some(first) = first {
                 let shadows = &mut b.shadows;
-                light_requests(world, &sh, first, &mut sampler, |light, k| {
+                sampler.skip((uniforms::LATER_GROUP * later) as u32);
+                let later = |g| uniforms::later_group(u, g);
+                light_requests(world, &sh, first, later, |light, k| {
                     let target = Target::Cam { index: ci, k };
                     shadows.push(ShadowReq { target, light });
                 });

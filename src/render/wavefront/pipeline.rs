@@ -7,9 +7,9 @@
 
 use crate::accel::{Hit, Ray};
 use crate::math::prefetch::prefetch;
-use crate::math::sampler::Sampler;
 use crate::render::surface::SurfaceHit;
 use crate::render::world::World;
+use glam::Vec2;
 
 /// Rays traced between a closest hit and its surface data (one per link of the chain).
 const LAG: usize = 2;
@@ -73,38 +73,20 @@ pub fn texels_ahead(world: &World, hits: &[Option<SurfaceHit>], k: usize) {
 const ENV_AHEAD: usize = 4;
 
 /// Ask for the cache lines the environment sample of the path [`ENV_AHEAD`] lanes after lane
-/// `k` will read (the sampling distribution's entries and the texels there: a large map's are
-/// misses, perf on the large interior), so that they overlap lane `k`'s work. Its numbers are
-/// those next-event estimation will draw: the first light group's in the stage's lanes
-/// (`first(j)`), a later group's from the path's sampler (`sampler(j)`, `drawn` dimensions
-/// before the groups' numbers), three per group (`nee::light_requests`). Which distant light
-/// that sample chooses depends on the point: the lines are asked for whichever it is. A hint
-/// only.
+/// `k` will read (the sampling distribution's entries: a large map's are misses, perf on the
+/// large interior), so that they overlap lane `k`'s work. Its numbers are those next-event
+/// estimation will use, light group `g`'s of lane `j` from `u(j, g)` (the stage's lanes).
+/// Which distant light that sample chooses depends on the point: the lines are asked for
+/// whichever it is. A hint only.
 #[inline(always)]
-pub fn environment_ahead<'s>(
-    world: &World,
-    n: usize,
-    k: usize,
-    first: impl Fn(usize) -> glam::Vec2,
-    sampler: impl Fn(usize) -> &'s Sampler,
-    drawn: u32,
-) {
+pub fn environment_ahead(world: &World, n: usize, k: usize, u: impl Fn(usize, usize) -> Vec2) {
     let j = k + ENV_AHEAD;
-    let (Some(g), Some(env)) = (world.lights.environment_group(), world.lights.environment())
-    else {
-        return;
-    };
     if j >= n {
         return;
     }
-    let u = if g == 0 {
-        first(j)
-    } else {
-        let mut s = sampler(j).clone();
-        s.skip(drawn + 3 * (g as u32 - 1) + 1);
-        s.next_2d()
-    };
-    env.prefetch_sample(u);
+    if let (Some(g), Some(env)) = (world.lights.environment_group(), world.lights.environment()) {
+        env.prefetch_sample(u(j, g));
+    }
 }
 
 /// The first link: the primitive's vertex record and its triangle.
