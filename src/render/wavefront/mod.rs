@@ -8,7 +8,9 @@
 //!    built a few rays later, once `pipeline.rs` has had its chain of loads brought in;
 //! 3. **shade** (`bounce.rs`): emission found, a light sample and its shadow request, the
 //!    BSDF sample and Russian roulette, for every path that hit something, with the random
-//!    numbers of the whole stage drawn beforehand in SIMD lanes (`uniforms.rs`);
+//!    numbers of the whole stage drawn beforehand in SIMD lanes (`uniforms.rs`, every light
+//!    group's included) and the environment sample's entries asked for a few paths ahead
+//!    (`pipeline.rs`);
 //! 4. **shadow** (`extend.rs`): every shadow request of the stage traced as one batch, and
 //!    the light it lets through accumulated;
 //! 5. **accumulate and compact** (`batch.rs`): finished paths hand their radiance to their
