@@ -66,7 +66,41 @@ pub fn light_request(
     u_sel: f32,
     u: Vec2,
 ) -> Option<(LightRay, Kernels)> {
-    let ls = world.lights.sample(&sh.light_ctx(), group, u_sel, u)?;
+    let ctx = sh.light_ctx();
+    let (i, prob) = world.lights.select(ctx, group, u_sel)?;
+    // An emissive triangle, the most common light, in registers (see `TriangleLight::sample`);
+    // the same operations as the general case below.
+    if let Some(t) = world.lights.triangle(i) {
+        let s = t.sample(ctx.p, u)?;
+        let light_pdf = s.pdf * prob;
+        if !(light_pdf > 0.0) {
+            return None;
+        }
+        let (k, bsdf_pdf) = sh.eval_with_pdf(s.wi);
+        if k == Kernels::default() {
+            return None;
+        }
+        let origin = sh.spawn(s.wi);
+        let value = world.emission_toward(t.prim, s.b, -s.wi);
+        if value == Vec3::ZERO {
+            return None;
+        }
+        let target = offset_origin(s.p, t.n, -s.wi);
+        let light = LightRay {
+            origin,
+            dir: s.wi,
+            dist: (target - origin).length(),
+            skip_from: sh.hit.prim,
+            skip_to: t.prim,
+            value,
+            light_pdf,
+            bsdf_pdf,
+            delta: false,
+            abs_cos: sh.abs_cos(s.wi),
+        };
+        return Some((light, k));
+    }
+    let ls = world.lights.sample_chosen(i, prob, ctx, u)?;
     let (k, bsdf_pdf) = if ls.delta {
         (sh.eval_kernels(ls.wi), 0.0)
     } else {

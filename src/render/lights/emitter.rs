@@ -9,17 +9,60 @@ use crate::math::{Frame, luminance, warp};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 
+/// An emissive triangle: its primitive, first vertex, edges, unit normal and area.
+#[derive(Clone, Copy, Debug)]
+pub struct TriangleLight {
+    pub prim: u32,
+    pub v0: Vec3,
+    pub e1: Vec3,
+    pub e2: Vec3,
+    pub n: Vec3,
+    pub area: f32,
+}
+
+/// A point sampled on a [`TriangleLight`] as seen from a receiver.
+#[derive(Clone, Copy, Debug)]
+pub struct TrianglePoint {
+    /// Unit direction from the receiver toward the point, and its distance.
+    pub wi: Vec3,
+    pub dist: f32,
+    pub p: Vec3,
+    /// Barycentrics of vertices 1 and 2.
+    pub b: Vec2,
+    /// Per unit solid angle at the receiver (the choice of the light excluded).
+    pub pdf: f32,
+}
+
+impl TriangleLight {
+    /// A point uniformly by area, as seen from `p`; `None` where the triangle is seen edge-on
+    /// or `p` lies on it. Inlined into next-event estimation (`nee::light_request`), which
+    /// keeps the point in registers (returned through memory inside a [`LightSample`], it was
+    /// read back with other widths, a store-forwarding stall per light sample, perf).
+    #[inline(always)]
+    pub fn sample(&self, p: Vec3, u: Vec2) -> Option<TrianglePoint> {
+        let b = warp::square_to_uniform_triangle(u);
+        let q = self.v0 + self.e1 * b.x + self.e2 * b.y;
+        let d = q - p;
+        let d2 = d.length_squared();
+        let dist = d2.sqrt();
+        let wi = d / dist;
+        let cos = self.n.dot(wi).abs();
+        if !(cos > 1e-7) || !(dist > 0.0) {
+            return None;
+        }
+        Some(TrianglePoint {
+            wi,
+            dist,
+            p: q,
+            b,
+            pdf: d2 / (cos * self.area),
+        })
+    }
+}
+
 #[derive(Clone, Debug)]
 pub enum Emitter {
-    /// An emissive triangle: its primitive, first vertex, edges, unit normal and area.
-    Triangle {
-        prim: u32,
-        v0: Vec3,
-        e1: Vec3,
-        e2: Vec3,
-        n: Vec3,
-        area: f32,
-    },
+    Triangle(TriangleLight),
     Point {
         position: Vec3,
         intensity: Vec3,
@@ -69,30 +112,19 @@ impl Emitter {
     #[inline]
     pub fn sample(&self, p: Vec3, u: Vec2, env: Option<&EnvSampler>) -> Option<LightSample> {
         match self {
-            &Emitter::Triangle {
-                prim,
-                v0,
-                e1,
-                e2,
-                n,
-                area,
-            } => {
-                let b = warp::square_to_uniform_triangle(u);
-                let q = v0 + e1 * b.x + e2 * b.y;
-                let d = q - p;
-                let d2 = d.length_squared();
-                let dist = d2.sqrt();
-                let wi = d / dist;
-                let cos = n.dot(wi).abs();
-                if !(cos > 1e-7) || !(dist > 0.0) {
-                    return None;
-                }
+            Emitter::Triangle(t) => {
+                let s = t.sample(p, u)?;
                 Some(LightSample {
-                    wi,
-                    dist,
-                    point: Some(LightPoint { p: q, n, prim, b }),
+                    wi: s.wi,
+                    dist: s.dist,
+                    point: Some(LightPoint {
+                        p: s.p,
+                        n: t.n,
+                        prim: t.prim,
+                        b: s.b,
+                    }),
                     value: Vec3::ZERO,
-                    pdf: d2 / (cos * area),
+                    pdf: s.pdf,
                     delta: false,
                     light: 0,
                 })
@@ -195,7 +227,7 @@ impl Emitter {
         env: Option<&EnvSampler>,
     ) -> f32 {
         match self {
-            Emitter::Triangle { area, .. } => {
+            Emitter::Triangle(TriangleLight { area, .. }) => {
                 emission * area * PI * if two_sided { 2.0 } else { 1.0 }
             }
             Emitter::Point { intensity, .. } => 4.0 * PI * luminance(*intensity),

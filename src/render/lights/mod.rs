@@ -55,6 +55,7 @@ use crate::render::world::PrimRef;
 use crate::scene::{Light, Scene};
 use bounds::LightBounds;
 use emitter::{Emitter, mean};
+pub use emitter::{TriangleLight, TrianglePoint};
 use envmap::EnvSampler;
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
@@ -178,14 +179,14 @@ impl LightSet {
             }
             let n = e1.cross(e2).normalize();
             prim_light[i] = emitters.len() as u32;
-            let e = Emitter::Triangle {
+            let e = Emitter::Triangle(TriangleLight {
                 prim: i as u32,
                 v0: t.v0,
                 e1,
                 e2,
                 n,
                 area,
-            };
+            });
             let two = mat.emission_two_sided;
             power.push(e.power(luminance(mat.emission), two, disk, None));
             emitters.push(e);
@@ -497,7 +498,7 @@ impl LightSet {
         let Some(li) = self.triangle_light(prim) else {
             return 0.0;
         };
-        let Emitter::Triangle { n, area, .. } = self.emitters[li as usize] else {
+        let Emitter::Triangle(TriangleLight { n, area, .. }) = self.emitters[li as usize] else {
             return 0.0;
         };
         let d = p - ctx.p;
@@ -521,6 +522,21 @@ impl LightSet {
         u: Vec2,
     ) -> Option<LightSample> {
         let (i, prob) = self.select(ctx, group, u_sel)?;
+        self.sample_chosen(i, prob, ctx, u)
+    }
+
+    /// Light `i` if it is an emissive triangle.
+    #[inline(always)]
+    pub fn triangle(&self, i: u32) -> Option<&TriangleLight> {
+        match self.emitters.get(i as usize) {
+            Some(Emitter::Triangle(t)) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// [`LightSet::sample`] once light `i` was chosen with probability `prob`.
+    #[inline]
+    pub fn sample_chosen(&self, i: u32, prob: f32, ctx: &LightCtx, u: Vec2) -> Option<LightSample> {
         let mut ls = self.emitters[i as usize].sample(ctx.p, u, self.env.as_ref())?;
         ls.pdf *= prob;
         ls.light = i;
