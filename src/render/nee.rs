@@ -81,7 +81,7 @@ pub fn light_request(
             return None;
         }
         let origin = sh.spawn(s.wi);
-        let value = world.emission_toward(t.prim, s.b, -s.wi);
+        let value = world.light_emission_toward(t, s.b, -s.wi);
         if value == Vec3::ZERO {
             return None;
         }

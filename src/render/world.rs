@@ -10,7 +10,7 @@
 use crate::accel::{Accel, Backend, Hit, Ray, Triangle};
 use crate::bsdf::Bsdf;
 use crate::math::sampler::{hash_combine, u32_to_unit};
-use crate::render::lights::{LightSampler, LightSet};
+use crate::render::lights::{LightSampler, LightSet, TriangleLight};
 use crate::render::panes::Panes;
 use crate::render::surface::SurfaceHit;
 use crate::scene::material::SurfacePoint;
@@ -297,9 +297,25 @@ impl World<'_> {
     /// Radiance emitted by primitive `prim` at barycentrics `b` in direction `dir` (unit,
     /// leaving the surface): the front face only unless the material is two-sided.
     pub fn emission_toward(&self, prim: u32, b: Vec2, dir: Vec3) -> Vec3 {
-        let mat = &self.scene.materials[self.prim_material[prim as usize] as usize];
         let t = &self.triangles[prim as usize];
         let front = (t.v1 - t.v0).cross(t.v2 - t.v0).dot(dir) > 0.0;
+        self.emission_of(self.prim_material[prim as usize], prim, front, b)
+    }
+
+    /// [`World::emission_toward`] for a triangle of the light set, from what the light holds
+    /// (its edges, the very differences of its vertices, and its material): the world's
+    /// triangle and material tables are not read.
+    #[inline]
+    pub fn light_emission_toward(&self, t: &TriangleLight, b: Vec2, dir: Vec3) -> Vec3 {
+        let front = t.e1.cross(t.e2).dot(dir) > 0.0;
+        self.emission_of(t.material, t.prim, front, b)
+    }
+
+    /// Emission of primitive `prim` (material `material`) at barycentrics `b`, seen from its
+    /// front side or not.
+    #[inline]
+    fn emission_of(&self, material: u32, prim: u32, front: bool, b: Vec2) -> Vec3 {
+        let mat = &self.scene.materials[material as usize];
         if !(front || mat.emission_two_sided) {
             return Vec3::ZERO;
         }

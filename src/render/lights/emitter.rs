@@ -13,6 +13,8 @@ use std::f32::consts::PI;
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleLight {
     pub prim: u32,
+    /// The primitive's material.
+    pub material: u32,
     pub v0: Vec3,
     pub e1: Vec3,
     pub e2: Vec3,

@@ -169,7 +169,8 @@ impl LightSet {
         let env = scene.environment.as_ref().and_then(EnvSampler::new);
         // Finite lights: emissive triangles, then point and spot lights.
         for (i, pr) in prims.iter().enumerate() {
-            let mat = &scene.materials[scene.meshes[pr.mesh as usize].material as usize];
+            let material = scene.meshes[pr.mesh as usize].material;
+            let mat = &scene.materials[material as usize];
             let t = tris[i];
             let (e1, e2) = (t.v1 - t.v0, t.v2 - t.v0);
             let area = 0.5 * e1.cross(e2).length();
@@ -181,6 +182,7 @@ impl LightSet {
             prim_light[i] = emitters.len() as u32;
             let e = Emitter::Triangle(TriangleLight {
                 prim: i as u32,
+                material,
                 v0: t.v0,
                 e1,
                 e2,
