@@ -305,7 +305,7 @@ impl World<'_> {
     /// [`World::emission_toward`] for a triangle of the light set, from what the light holds
     /// (its edges, the very differences of its vertices, and its material): the world's
     /// triangle and material tables are not read.
-    #[inline]
+    #[inline(always)]
     pub fn light_emission_toward(&self, t: &TriangleLight, b: Vec2, dir: Vec3) -> Vec3 {
         let front = t.e1.cross(t.e2).dot(dir) > 0.0;
         self.emission_of(t.material, t.prim, front, b)
@@ -313,7 +313,7 @@ impl World<'_> {
 
     /// Emission of primitive `prim` (material `material`) at barycentrics `b`, seen from its
     /// front side or not.
-    #[inline]
+    #[inline(always)]
     fn emission_of(&self, material: u32, prim: u32, front: bool, b: Vec2) -> Vec3 {
         let mat = &self.scene.materials[material as usize];
         if !(front || mat.emission_two_sided) {
