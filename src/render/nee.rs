@@ -7,7 +7,7 @@
 
 use crate::bsdf::Kernels;
 use crate::render::lights::{LightGroup, power_heuristic};
-use crate::render::shadow::transmittance;
+use crate::render::shadow::{Segment, transmittance};
 use crate::render::surface::{Shading, offset_origin};
 use crate::render::world::World;
 use glam::{Vec2, Vec3};
@@ -15,11 +15,7 @@ use glam::{Vec2, Vec3};
 /// A light sample with its shadow segment: next-event estimation up to the transmittance.
 #[derive(Clone, Copy, Debug)]
 pub struct LightRay {
-    pub origin: Vec3,
-    pub dir: Vec3,
-    pub dist: f32,
-    pub skip_from: u32,
-    pub skip_to: u32,
+    pub segment: Segment,
     /// Unoccluded radiance arriving (or intensity / d² and irradiance for delta lights).
     pub value: Vec3,
     pub light_pdf: f32,
@@ -35,14 +31,7 @@ impl LightRay {
     /// arrives or the value is not finite.
     #[inline]
     pub fn arrive(&self, world: &World) -> Option<Vec3> {
-        let tr = transmittance(
-            world,
-            self.origin,
-            self.dir,
-            self.dist,
-            self.skip_from,
-            self.skip_to,
-        )?;
+        let tr = transmittance(world, &self.segment)?;
         let w = if self.delta {
             1.0
         } else {
@@ -87,11 +76,13 @@ pub fn light_request(
         }
         let target = offset_origin(s.p, t.n, -s.wi);
         let light = LightRay {
-            origin,
-            dir: s.wi,
-            dist: (target - origin).length(),
-            skip_from: sh.hit.prim,
-            skip_to: t.prim,
+            segment: Segment {
+                origin,
+                dir: s.wi,
+                dist: (target - origin).length(),
+                skip_from: sh.hit.prim,
+                skip_to: t.prim,
+            },
             value,
             light_pdf,
             bsdf_pdf,
@@ -122,11 +113,13 @@ pub fn light_request(
         None => (ls.value, ls.dist, u32::MAX),
     };
     let light = LightRay {
-        origin,
-        dir: ls.wi,
-        dist,
-        skip_from: sh.hit.prim,
-        skip_to: light_prim,
+        segment: Segment {
+            origin,
+            dir: ls.wi,
+            dist,
+            skip_from: sh.hit.prim,
+            skip_to: light_prim,
+        },
         value,
         light_pdf: ls.pdf,
         bsdf_pdf,

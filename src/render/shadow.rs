@@ -19,34 +19,52 @@ pub struct Transmittance {
     pub lobe_prob: f32,
 }
 
-/// Transmittance from `origin` (already offset) along unit `dir` for a distance `dist`
-/// (infinite for distant lights), ignoring primitives `skip_from` and `skip_to`.
-/// `None` when something opaque is in the way.
+/// A shadow segment: from `origin` (already offset) along unit `dir` for a distance `dist`
+/// (infinite for distant lights), ignoring primitives `skip_from` (the one it leaves) and
+/// `skip_to` (the light's own).
+#[derive(Clone, Copy, Debug)]
+pub struct Segment {
+    pub origin: Vec3,
+    pub dir: Vec3,
+    pub dist: f32,
+    pub skip_from: u32,
+    pub skip_to: u32,
+}
+
+impl Segment {
+    /// The segment as a ray up to `tmax`.
+    #[inline(always)]
+    fn ray(&self, tmax: f32) -> Ray {
+        Ray::new(self.origin, self.dir, tmax)
+    }
+
+    /// Does candidate `prim` of a walk along `ray` count: neither end's primitive, and kept
+    /// by the alpha test?
+    #[inline(always)]
+    fn counts(&self, world: &World, ray: &Ray, prim: u32, b1: f32, b2: f32) -> bool {
+        prim != self.skip_from && prim != self.skip_to && world.accepts(ray, prim, b1, b2)
+    }
+}
+
+/// What arrives along segment `s`; `None` when something opaque is in the way.
 ///
 /// Inlined into the callers (`LightRay::arrive`): no call per shadow ray (a small scene's
 /// any-hit test is only a few hundred instructions), and where no pane can be crossed the
 /// caller sees the constant transmittance. The pane loop (`through_panes`) is left to the
 /// compiler: kept out of line, it cost the scenes with panes more than it saved.
 #[inline(always)]
-pub fn transmittance(
-    world: &World,
-    origin: Vec3,
-    dir: Vec3,
-    dist: f32,
-    skip_from: u32,
-    skip_to: u32,
-) -> Option<Transmittance> {
+pub fn transmittance(world: &World, s: &Segment) -> Option<Transmittance> {
     if !world.any_transmit {
-        let ray = Ray::new(origin, dir, dist);
-        let blocked = world.accel.occluded(&ray, |prim, b1, b2| {
-            prim != skip_from && prim != skip_to && world.accepts(&ray, prim, b1, b2)
-        });
+        let ray = s.ray(s.dist);
+        let blocked = world
+            .accel
+            .occluded(&ray, |prim, b1, b2| s.counts(world, &ray, prim, b1, b2));
         return (!blocked).then_some(Transmittance {
             value: Vec3::ONE,
             lobe_prob: 1.0,
         });
     }
-    through_panes(world, origin, dir, dist, skip_from, skip_to)
+    through_panes(world, s)
 }
 
 /// [`transmittance`] in a scene with panes, exactly what [`pane_by_pane`] gives, mostly at
@@ -60,19 +78,12 @@ pub fn transmittance(
 /// triangle in one place (a window's glass in its frame) resolve as they do for the path that
 /// crosses the pane.
 #[inline]
-fn through_panes(
-    world: &World,
-    origin: Vec3,
-    dir: Vec3,
-    dist: f32,
-    skip_from: u32,
-    skip_to: u32,
-) -> Option<Transmittance> {
-    let ray = Ray::new(origin, dir, dist);
+fn through_panes(world: &World, s: &Segment) -> Option<Transmittance> {
+    let ray = s.ray(s.dist);
     let mut met_pane = false;
     let mut occluder = u32::MAX;
     let blocked = world.accel.occluded(&ray, |prim, b1, b2| {
-        if prim == skip_from || prim == skip_to || !world.accepts(&ray, prim, b1, b2) {
+        if !s.counts(world, &ray, prim, b1, b2) {
             return false;
         }
         if world.may_transmit[world.prim_material[prim as usize] as usize] {
@@ -86,12 +97,12 @@ fn through_panes(
         // The occluder's distance, the bits the traversal computed; a pane at that very
         // distance counts as in front (its id may be the smaller).
         let t = world.triangles[occluder as usize]
-            .intersect(origin, dir, dist)
-            .map_or(dist, |h| f32::from_bits(h.0.to_bits() + 1));
-        let before = Ray::new(origin, dir, t);
+            .intersect(s.origin, s.dir, s.dist)
+            .map_or(s.dist, |h| f32::from_bits(h.0.to_bits() + 1));
+        let before = s.ray(t);
         let pane_in_front = world.panes.as_ref().is_some_and(|p| {
             p.any(&before, |prim, b1, b2| {
-                prim != skip_from && prim != skip_to && world.accepts(&before, prim, b1, b2)
+                s.counts(world, &before, prim, b1, b2)
             })
         });
         if !pane_in_front {
@@ -103,18 +114,18 @@ fn through_panes(
             lobe_prob: 1.0,
         });
     }
-    pane_by_pane(world, origin, dir, dist, skip_from, skip_to)
+    pane_by_pane(world, s)
 }
 
 /// The panes along an unblocked shadow segment, nearest first (closest hits).
-fn pane_by_pane(
-    world: &World,
-    origin: Vec3,
-    dir: Vec3,
-    dist: f32,
-    skip_from: u32,
-    skip_to: u32,
-) -> Option<Transmittance> {
+fn pane_by_pane(world: &World, s: &Segment) -> Option<Transmittance> {
+    let Segment {
+        origin,
+        dir,
+        dist,
+        skip_from,
+        skip_to,
+    } = *s;
     let mut value = Vec3::ONE;
     let mut lobe_prob = 1.0;
     let mut o = origin;
@@ -212,8 +223,15 @@ mod tests {
                     (d.normalize(), d.length() * crate::math::ONE_MINUS_EPS, to)
                 };
                 let o = offset_origin(p, ng, dir);
-                let fast = through_panes(&world, o, dir, dist, from, to);
-                let slow = pane_by_pane(&world, o, dir, dist, from, to);
+                let seg = Segment {
+                    origin: o,
+                    dir,
+                    dist,
+                    skip_from: from,
+                    skip_to: to,
+                };
+                let fast = through_panes(&world, &seg);
+                let slow = pane_by_pane(&world, &seg);
                 assert_eq!(
                     bits(fast),
                     bits(slow),
