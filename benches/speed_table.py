@@ -22,8 +22,8 @@ reference rendered here once at --ref-spp (cached in out/speed_table/refs/): the
 compare noise per time, not accuracy. Equal time: Mitsuba renders once more with the spp that
 fits in epbr's median CPU time; efficiency = 1 / (relMSE x CPU-s).
 
-Prints one Markdown table and writes benches/results/speed_table_<date>.json
-(+ speed_table_latest.json)."""
+Prints one Markdown table and writes benches/results/speed_table_<date>.json, or
+speed_table_<date>_<HHMM>.json when that exists (+ speed_table_latest.json)."""
 import argparse
 import datetime
 import json
@@ -238,7 +238,14 @@ def main():
     print(f"\n{info['date']}, {info['cpu']}, {a.threads} threads, load average {info['loadavg_start']} at the "
           f"start and {info['loadavg_end']} at the end; medians of {a.reps} runs; other processes used "
           f"{sum(r2['other_cpu_s'] for r in results for r2 in r['runs']):.0f} CPU-s during the runs")
-    path = a.json or os.path.join(ROOT, 'benches', 'results', f"speed_table_{datetime.date.today().isoformat()}.json")
+    path = a.json
+    if path is None:
+        # One file per run: a second run on the same day adds the time instead of overwriting
+        # the first (which may be committed).
+        now = datetime.datetime.now()
+        path = os.path.join(ROOT, 'benches', 'results', f"speed_table_{now.date().isoformat()}.json")
+        if os.path.exists(path):
+            path = path[:-len('.json')] + now.strftime('_%H%M.json')
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with open(path, 'w') as f:
         json.dump(dict(info=info, table=table(results), results=results), f, indent=1)
