@@ -77,11 +77,7 @@ const LINEAR_MAX: usize = 128;
 /// distribution over many lights) are still bisected.
 #[inline]
 fn count_at_or_below(entries: &[[f32; 2]], coarse: &[f32], u: f32) -> usize {
-    let j = if coarse.len() <= LINEAR_MAX {
-        coarse.iter().map(|&c| (c <= u) as u32).sum::<u32>() as usize
-    } else {
-        coarse.partition_point(|&c| c <= u)
-    };
+    let j = coarse_count(coarse, u);
     if j == 0 {
         return 0;
     }
@@ -91,6 +87,16 @@ fn count_at_or_below(entries: &[[f32; 2]], coarse: &[f32], u: f32) -> usize {
         .iter()
         .map(|e| (e[0] <= u) as u32)
         .sum::<u32>() as usize
+}
+
+/// The first level of [`count_at_or_below`]: how many coarse values are `<= u`.
+#[inline]
+fn coarse_count(coarse: &[f32], u: f32) -> usize {
+    if coarse.len() <= LINEAR_MAX {
+        coarse.iter().map(|&c| (c <= u) as u32).sum::<u32>() as usize
+    } else {
+        coarse.partition_point(|&c| c <= u)
+    }
 }
 
 /// Sample an item of the distribution with these entries and coarse values: (index,
@@ -217,8 +223,7 @@ impl Distribution2D {
     pub fn prefetch_sample(&self, u: glam::Vec2) {
         let (y, _, _) = self.marginal.sample(u.y);
         let (entries, coarse) = self.row(y);
-        let j = coarse.iter().map(|&c| (c <= u.x) as u32).sum::<u32>() as usize;
-        let lo = j.saturating_sub(1) * BLOCK;
+        let lo = coarse_count(coarse, u.x).saturating_sub(1) * BLOCK;
         let hi = (lo + BLOCK).min(entries.len()) - 1;
         if let (Some(a), Some(b)) = (entries.get(lo), entries.get(hi)) {
             crate::math::prefetch::prefetch(a);
