@@ -57,8 +57,9 @@ pub fn light_request(
 ) -> Option<(LightRay, Kernels)> {
     let ctx = sh.light_ctx();
     let (i, prob) = world.lights.select(ctx, group, u_sel)?;
-    // An emissive triangle, the most common light, in registers (see `TriangleLight::sample`);
-    // the same operations as the general case below.
+    // An emissive triangle, the most common light, in registers (see `TriangleLight::sample`):
+    // its point, its emission toward the receiver and the segment to the point. Every other
+    // light below.
     if let Some(t) = world.lights.triangle(i) {
         let s = t.sample(ctx.p, u)?;
         let light_pdf = s.pdf * prob;
@@ -101,26 +102,18 @@ pub fn light_request(
         return None;
     }
     let origin = sh.spawn(ls.wi);
-    let (value, dist, light_prim) = match ls.point {
-        Some(lp) => {
-            let le = world.emission_toward(lp.prim, lp.b, -ls.wi);
-            if le == Vec3::ZERO {
-                return None;
-            }
-            let target = offset_origin(lp.p, lp.n, -ls.wi);
-            (le, (target - origin).length(), lp.prim)
-        }
-        None => (ls.value, ls.dist, u32::MAX),
-    };
+    // Lights without a sampled point (the triangles, the only ones with one, took the path
+    // above).
+    debug_assert!(ls.point.is_none());
     let light = LightRay {
         segment: Segment {
             origin,
             dir: ls.wi,
-            dist,
+            dist: ls.dist,
             skip_from: sh.hit.prim,
-            skip_to: light_prim,
+            skip_to: u32::MAX,
         },
-        value,
+        value: ls.value,
         light_pdf: ls.pdf,
         bsdf_pdf,
         delta: ls.delta,

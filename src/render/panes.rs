@@ -42,13 +42,4 @@ impl Panes {
         self.accel
             .occluded(ray, |i, b1, b2| accept(self.prims[i as usize], b1, b2))
     }
-
-    /// Triangles held.
-    pub fn len(&self) -> usize {
-        self.prims.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.prims.is_empty()
-    }
 }

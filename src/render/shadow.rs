@@ -4,6 +4,7 @@
 //! else blocks. Alpha cut-outs are applied by the intersection itself.
 
 use crate::accel::Ray;
+use crate::render::panes::Panes;
 use crate::render::surface::{Shading, offset_origin};
 use crate::render::world::World;
 use glam::Vec3;
@@ -54,7 +55,7 @@ impl Segment {
 /// compiler: kept out of line, it cost the scenes with panes more than it saved.
 #[inline(always)]
 pub fn transmittance(world: &World, s: &Segment) -> Option<Transmittance> {
-    if !world.any_transmit {
+    let Some(panes) = &world.panes else {
         let ray = s.ray(s.dist);
         let blocked = world
             .accel
@@ -63,8 +64,8 @@ pub fn transmittance(world: &World, s: &Segment) -> Option<Transmittance> {
             value: Vec3::ONE,
             lobe_prob: 1.0,
         });
-    }
-    through_panes(world, s)
+    };
+    through_panes(world, panes, s)
 }
 
 /// [`transmittance`] in a scene with panes, exactly what [`pane_by_pane`] gives, mostly at
@@ -78,7 +79,7 @@ pub fn transmittance(world: &World, s: &Segment) -> Option<Transmittance> {
 /// triangle in one place (a window's glass in its frame) resolve as they do for the path that
 /// crosses the pane.
 #[inline]
-fn through_panes(world: &World, s: &Segment) -> Option<Transmittance> {
+fn through_panes(world: &World, panes: &Panes, s: &Segment) -> Option<Transmittance> {
     let ray = s.ray(s.dist);
     let mut met_pane = false;
     let mut occluder = u32::MAX;
@@ -100,10 +101,8 @@ fn through_panes(world: &World, s: &Segment) -> Option<Transmittance> {
             .intersect(s.origin, s.dir, s.dist)
             .map_or(s.dist, |h| f32::from_bits(h.0.to_bits() + 1));
         let before = s.ray(t);
-        let pane_in_front = world.panes.as_ref().is_some_and(|p| {
-            p.any(&before, |prim, b1, b2| {
-                s.counts(world, &before, prim, b1, b2)
-            })
+        let pane_in_front = panes.any(&before, |prim, b1, b2| {
+            s.counts(world, &before, prim, b1, b2)
         });
         if !pane_in_front {
             return None;
@@ -192,7 +191,7 @@ mod tests {
                 .join(name);
             let scene = crate::loader::load_scene(&root).expect("bundled scene loads");
             let world = World::new(&scene, Backend::Wide);
-            assert!(world.any_transmit, "{name} has panes");
+            let panes = world.panes.as_ref().expect("the scene has panes");
             let n = world.triangles.len() as u32;
             let mut rng = Sampler::new(7, 0, 0);
             let point = |rng: &mut Sampler, prim: u32| {
@@ -230,7 +229,7 @@ mod tests {
                     skip_from: from,
                     skip_to: to,
                 };
-                let fast = through_panes(&world, &seg);
+                let fast = through_panes(&world, panes, &seg);
                 let slow = pane_by_pane(&world, &seg);
                 assert_eq!(
                     bits(fast),

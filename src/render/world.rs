@@ -50,10 +50,9 @@ pub struct World<'s> {
     any_alpha: bool,
     /// Per material: can a shadow ray pass through it (transmission > 0)?
     pub may_transmit: Vec<bool>,
-    /// Can any shadow ray pass through anything? If not, shadow rays are any-hit tests.
-    pub any_transmit: bool,
     /// The pane triangles on their own (shadow rays ask it what lies before an occluder);
-    /// `Some` exactly when `any_transmit`.
+    /// `None` when no shadow ray can pass through anything (shadow rays are then any-hit
+    /// tests).
     pub panes: Option<Panes>,
     /// Per material without textures: its evaluated parameters and BSDF, made once.
     constant: Vec<Option<(SurfacePoint, Bsdf)>>,
@@ -183,7 +182,6 @@ impl<'s> World<'s> {
             prim_material,
             any_alpha: alpha_test.iter().any(|&a| a),
             alpha_test,
-            any_transmit: panes.is_some(),
             panes,
             may_transmit,
             constant,
@@ -294,35 +292,21 @@ impl World<'_> {
         }
     }
 
-    /// Radiance emitted by primitive `prim` at barycentrics `b` in direction `dir` (unit,
-    /// leaving the surface): the front face only unless the material is two-sided.
-    pub fn emission_toward(&self, prim: u32, b: Vec2, dir: Vec3) -> Vec3 {
-        let t = &self.triangles[prim as usize];
-        let front = (t.v1 - t.v0).cross(t.v2 - t.v0).dot(dir) > 0.0;
-        self.emission_of(self.prim_material[prim as usize], prim, front, b)
-    }
-
-    /// [`World::emission_toward`] for a triangle of the light set, from what the light holds
-    /// (its edges, the very differences of its vertices, and its material): the world's
-    /// triangle and material tables are not read.
+    /// Radiance emitted by the light set's triangle `t` at barycentrics `b` in direction `dir`
+    /// (unit, leaving the surface): the front face only unless the material is two-sided. From
+    /// what the light holds (its edges, the very differences of its vertices, and its
+    /// material): the world's triangle and material tables are not read.
     #[inline(always)]
     pub fn light_emission_toward(&self, t: &TriangleLight, b: Vec2, dir: Vec3) -> Vec3 {
         let front = t.e1.cross(t.e2).dot(dir) > 0.0;
-        self.emission_of(t.material, t.prim, front, b)
-    }
-
-    /// Emission of primitive `prim` (material `material`) at barycentrics `b`, seen from its
-    /// front side or not.
-    #[inline(always)]
-    fn emission_of(&self, material: u32, prim: u32, front: bool, b: Vec2) -> Vec3 {
-        let mat = &self.scene.materials[material as usize];
+        let mat = &self.scene.materials[t.material as usize];
         if !(front || mat.emission_two_sided) {
             return Vec3::ZERO;
         }
         if mat.emission_tex.is_none() {
             return mat.emission;
         }
-        mat.emission_at(&self.scene.textures, &self.uvs(prim, b.x, b.y))
+        mat.emission_at(&self.scene.textures, &self.uvs(t.prim, b.x, b.y))
     }
 }
 
