@@ -56,7 +56,7 @@ use crate::scene::{Light, Scene};
 use bounds::LightBounds;
 use emitter::{Emitter, mean};
 pub use emitter::{TriangleLight, TrianglePoint};
-use envmap::EnvSampler;
+pub use envmap::EnvSampler;
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 use tree::LightTree;
@@ -350,13 +350,15 @@ impl LightSet {
         &self.groups
     }
 
-    /// The position in [`LightSet::groups`] of the group whose sample may choose the
-    /// environment map (for prefetching its sample ahead), if the scene has one.
-    pub fn environment_group(&self) -> Option<usize> {
-        self.env.as_ref()?;
-        self.groups
+    /// The environment's sampler and the position in [`LightSet::groups`] of the group whose
+    /// sample may choose it (for prefetching its sample ahead), if the scene has one.
+    pub fn environment_group(&self) -> Option<(usize, &EnvSampler)> {
+        let env = self.env.as_ref()?;
+        let g = self
+            .groups
             .iter()
-            .position(|g| matches!(g, LightGroup::All | LightGroup::Distant))
+            .position(|g| matches!(g, LightGroup::All | LightGroup::Distant))?;
+        Some((g, env))
     }
 
     /// The group whose sample may choose light `light`.

@@ -18,14 +18,14 @@ pub fn shade(b: &mut Batch) {
     let later = uniforms::later_groups(world);
     uniforms::bounce_numbers(b.settings.sampler, samplers, b.isa, &mut b.lanes, later);
     let numbers = b.lanes.numbers();
+    let env = b.world.lights.environment_group();
     let (hits, dead) = (&b.hits, &mut b.dead);
     let n = b.paths.len().min(hits.len());
     for (i, hit) in hits.iter().enumerate().take(n) {
         let u = |c: usize| numbers.at(i, c);
         super::pipeline::texels_ahead(world, hits, i);
-        super::pipeline::environment_ahead(world, n, i, |j, g| match g {
-            0 => Vec2::new(numbers.at(j, 1), numbers.at(j, 2)),
-            _ => uniforms::later_group(|c| numbers.at(j, c), g).1,
+        super::pipeline::environment_ahead(env, n, i, |j, g| {
+            uniforms::group_numbers(|c| numbers.at(j, c), g).1
         });
         let path = &mut b.paths[i];
         let beta = path.walk.beta;
@@ -57,7 +57,7 @@ pub fn shade(b: &mut Batch) {
         // shadow rays go into the stage's batch.
         let (first, u_bsdf) = if !at_limit {
             path.sampler.skip(3);
-            let first = (u(0), Vec2::new(u(1), u(2)));
+            let first = uniforms::group_numbers(u, 0);
             (Some(first), [u(3), u(4), u(5), u(6)])
         } else {
             (None, [u(0), u(1), u(2), u(3)])
@@ -66,7 +66,7 @@ pub fn shade(b: &mut Batch) {
         if let Some(first) = first {
             let shadows = &mut b.shadows;
             path.sampler.skip((uniforms::LATER_GROUP * later) as u32);
-            let later = |g| uniforms::later_group(u, g);
+            let later = |g| uniforms::group_numbers(u, g);
             light_requests(world, &sh, first, later, |light, k| {
                 let bf = beta * sh.bsdf.combine(&k);
                 let target = Target::Path {

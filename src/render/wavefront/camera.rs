@@ -34,6 +34,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
     let later = uniforms::later_groups(b.world);
     uniforms::camera_numbers(set.sampler, samplers.iter(), b.isa, &mut b.lanes, later);
     let numbers = b.lanes.numbers();
+    let env = b.world.lights.environment_group();
     rays.clear();
     rays.extend((0..n).map(|k| {
         let (pixel, _) = at(k as u32);
@@ -51,9 +52,8 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
     let lanes = rays.iter().zip(&hits).zip(&samplers);
     for (k, ((&ray, hit), sampler)) in lanes.enumerate() {
         super::pipeline::texels_ahead(world, &hits, k);
-        super::pipeline::environment_ahead(world, n, k, |j, g| match g {
-            0 => Vec2::new(numbers.at(j, 3), numbers.at(j, 4)),
-            _ => uniforms::later_group(|c| numbers.at(j, 2 + c), g).1,
+        super::pipeline::environment_ahead(env, n, k, |j, g| {
+            uniforms::group_numbers(|c| numbers.at(j, 2 + c), g).1
         });
         let mut sampler = sampler.clone();
         sampler.skip(2);
@@ -113,13 +113,13 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
             if !at_limit {
                 sampler.skip(3);
             }
-            let first = (!at_limit).then(|| (u(0), Vec2::new(u(1), u(2))));
+            let first = (!at_limit).then(|| uniforms::group_numbers(u, 0));
             let c = if at_limit { 0 } else { 3 };
             sampler.skip(4);
             if let Some(first) = first {
                 let shadows = &mut b.shadows;
                 sampler.skip((uniforms::LATER_GROUP * later) as u32);
-                let later = |g| uniforms::later_group(u, g);
+                let later = |g| uniforms::group_numbers(u, g);
                 light_requests(world, &sh, first, later, |light, k| {
                     let target = Target::Cam { index: ci, k };
                     shadows.push(ShadowReq { target, light });

@@ -7,6 +7,7 @@
 
 use crate::accel::{Hit, Ray};
 use crate::math::prefetch::prefetch;
+use crate::render::lights::EnvSampler;
 use crate::render::surface::SurfaceHit;
 use crate::render::world::World;
 use glam::Vec2;
@@ -74,17 +75,22 @@ const ENV_AHEAD: usize = 4;
 
 /// Ask for the cache lines the environment sample of the path [`ENV_AHEAD`] lanes after lane
 /// `k` will read (the sampling distribution's entries: a large map's are misses, perf on the
-/// large interior), so that they overlap lane `k`'s work. Its numbers are those next-event
-/// estimation will use, light group `g`'s of lane `j` from `u(j, g)` (the stage's lanes).
-/// Which distant light that sample chooses depends on the point: the lines are asked for
-/// whichever it is. A hint only.
+/// large interior), so that they overlap lane `k`'s work. `env`: the environment and the light
+/// group that samples it (`LightSet::environment_group`, looked up once per stage). Its
+/// numbers are those next-event estimation will use, light group `g`'s of lane `j` from
+/// `u(j, g)` (the stage's lanes). Which distant light that sample chooses depends on the
+/// point: the lines are asked for whichever it is. A hint only.
 #[inline(always)]
-pub fn environment_ahead(world: &World, n: usize, k: usize, u: impl Fn(usize, usize) -> Vec2) {
+pub fn environment_ahead(
+    env: Option<(usize, &EnvSampler)>,
+    n: usize,
+    k: usize,
+    u: impl Fn(usize, usize) -> Vec2,
+) {
     let j = k + ENV_AHEAD;
-    if j >= n {
-        return;
-    }
-    if let (Some(g), Some(env)) = (world.lights.environment_group(), world.lights.environment()) {
+    if let Some((g, env)) = env
+        && j < n
+    {
         env.prefetch_sample(u(j, g));
     }
 }

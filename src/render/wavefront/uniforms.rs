@@ -55,11 +55,15 @@ impl Lanes {
 /// 2-D (`nee::light_requests`).
 pub const LATER_GROUP: usize = 3;
 
-/// Light group `g`'s numbers (`g` >= 1) from a lane's bounce numbers `u(c)`, `c` counted
-/// from the bounce layout's start (`nee::light_requests`' `later`).
+/// Light group `g`'s numbers (`u_sel`, `u`) from a lane's bounce numbers `u(c)`, `c` counted
+/// from the bounce layout's start: the first group's at its start, before the BSDF sample's,
+/// each later one's after them (`nee::light_requests`' `first` and `later`).
 #[inline(always)]
-pub fn later_group(u: impl Fn(usize) -> f32, g: usize) -> (f32, glam::Vec2) {
-    let c = BOUNCE + LATER_GROUP * (g - 1);
+pub fn group_numbers(u: impl Fn(usize) -> f32, g: usize) -> (f32, glam::Vec2) {
+    let c = match g {
+        0 => 0,
+        _ => BOUNCE + LATER_GROUP * (g - 1),
+    };
     (u(c), glam::Vec2::new(u(c + 1), u(c + 2)))
 }
 
@@ -247,9 +251,14 @@ mod tests {
                                 "{kind:?} {isa:?} n {n} later {later} jitter {jitter} path {i}"
                             );
                             let off = if jitter { 2 } else { 0 };
-                            for g in 1..=later {
-                                let (a, b) = later_group(|c| got.at(i, off + c), g);
-                                let c = off + BOUNCE + LATER_GROUP * (g - 1);
+                            for g in 0..=later {
+                                let (a, b) = group_numbers(|c| got.at(i, off + c), g);
+                                let c = off
+                                    + if g == 0 {
+                                        0
+                                    } else {
+                                        BOUNCE + LATER_GROUP * (g - 1)
+                                    };
                                 assert_eq!([a, b.x, b.y], [want[c], want[c + 1], want[c + 2]]);
                             }
                         }
