@@ -25,7 +25,10 @@ pub fn closest(b: &mut Batch) {
 /// Trace the stage's shadow requests and accumulate what arrives.
 pub fn shadows(b: &mut Batch) {
     let world = b.world;
-    for req in b.shadows.drain(..) {
+    // Read in place, then cleared: drained, each request was first copied out whole (its
+    // 80 bytes in 16-byte moves) and then read back field by field across those stores
+    // (3.5 % of the Cornell box's render time, 2.3 % of the large interior's).
+    for req in &b.shadows {
         let Some(c) = req.light.arrive(world) else {
             continue;
         };
@@ -40,4 +43,5 @@ pub fn shadows(b: &mut Batch) {
             }
         }
     }
+    b.shadows.clear();
 }
