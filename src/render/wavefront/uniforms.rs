@@ -60,11 +60,18 @@ pub const LATER_GROUP: usize = 3;
 /// each later one's after them (`nee::light_requests`' `first` and `later`).
 #[inline(always)]
 pub fn group_numbers(u: impl Fn(usize) -> f32, g: usize) -> (f32, glam::Vec2) {
-    let c = match g {
+    let c = group_start(g);
+    (u(c), glam::Vec2::new(u(c + 1), u(c + 2)))
+}
+
+/// Where light group `g`'s three numbers start in the bounce layout (the one rule both
+/// [`group_numbers`] and the draw follow).
+#[inline(always)]
+const fn group_start(g: usize) -> usize {
+    match g {
         0 => 0,
         _ => BOUNCE + LATER_GROUP * (g - 1),
-    };
-    (u(c), glam::Vec2::new(u(c + 1), u(c + 2)))
+    }
 }
 
 /// The light groups after the first, whose numbers the stages draw in lanes too.
@@ -185,11 +192,10 @@ fn draw<U: U32s>(
         put!(c0 + 4, x);
         put!(c0 + 5, y);
         put!(c0 + 6, draw_1d(kind, base, mix, sample_rev, at(6)));
-        for g in 0..later {
-            let (c, k) = (
-                c0 + BOUNCE + LATER_GROUP * g,
-                (BOUNCE + LATER_GROUP * g) as u32,
-            );
+        for g in 1..=later {
+            let k = group_start(g);
+            let c = c0 + k;
+            let k = k as u32;
             put!(c, draw_1d(kind, base, mix, sample_rev, at(k)));
             let (x, y) = draw_2d(kind, base, mix, sample_rev, at(k + 1));
             put!(c + 1, x);
@@ -235,12 +241,15 @@ mod tests {
                             if jitter {
                                 want.extend(s.next_2d().to_array());
                             }
+                            // Where each light group's numbers were drawn.
+                            let mut starts = vec![want.len()];
                             want.push(s.next_1d());
                             want.extend(s.next_2d().to_array());
                             want.push(s.next_1d());
                             want.extend(s.next_2d().to_array());
                             want.push(s.next_1d());
                             for _ in 0..later {
+                                starts.push(want.len());
                                 want.push(s.next_1d());
                                 want.extend(s.next_2d().to_array());
                             }
@@ -251,14 +260,8 @@ mod tests {
                                 "{kind:?} {isa:?} n {n} later {later} jitter {jitter} path {i}"
                             );
                             let off = if jitter { 2 } else { 0 };
-                            for g in 0..=later {
+                            for (g, &c) in starts.iter().enumerate() {
                                 let (a, b) = group_numbers(|c| got.at(i, off + c), g);
-                                let c = off
-                                    + if g == 0 {
-                                        0
-                                    } else {
-                                        BOUNCE + LATER_GROUP * (g - 1)
-                                    };
                                 assert_eq!([a, b.x, b.y], [want[c], want[c + 1], want[c + 2]]);
                             }
                         }
