@@ -11,7 +11,7 @@ use glam::Vec3;
 /// Lower bound of the Fresnel factor used in the selection estimates, so that a lobe with a
 /// nonzero weight never gets probability zero (F(cos_o) is 0 at normal incidence for eta = 1,
 /// 1 - F(cos_o) underflows at the horizon).
-const MIN_FRESNEL_ESTIMATE: f32 = 0.01;
+pub(super) const MIN_FRESNEL_ESTIMATE: f32 = 0.01;
 
 /// The factors that multiply the kernels.
 #[derive(Clone, Copy, Debug, PartialEq)]

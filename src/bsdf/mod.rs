@@ -96,6 +96,7 @@ pub mod diffuse;
 pub mod fresnel;
 pub mod ggx;
 pub mod kernels;
+pub mod lanes;
 pub mod lobes;
 pub mod params;
 pub mod specular;

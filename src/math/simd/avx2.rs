@@ -79,6 +79,15 @@ unsafe impl F32x8 for Avx2 {
         unsafe { _mm256_and_ps(a, b) }
     }
     #[inline(always)]
+    fn or(a: __m256, b: __m256) -> __m256 {
+        unsafe { _mm256_or_ps(a, b) }
+    }
+    #[inline(always)]
+    fn and_not(a: __m256, b: __m256) -> __m256 {
+        // vandnps computes (not first) and second.
+        unsafe { _mm256_andnot_ps(b, a) }
+    }
+    #[inline(always)]
     fn bits(m: __m256) -> u32 {
         unsafe { _mm256_movemask_ps(m) as u32 }
     }

@@ -66,6 +66,9 @@ pub unsafe trait F32x8: Copy {
     /// Not equal, ordered (false when either lane is NaN).
     fn ne(self, o: Self) -> Self::Mask;
     fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn or(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    /// `a and not b`.
+    fn and_not(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     /// Bit i is lane i's mask.
     fn bits(m: Self::Mask) -> u32;
     /// IEEE square root per lane.

@@ -88,6 +88,14 @@ unsafe impl F32x8 for Portable {
         a & b
     }
     #[inline(always)]
+    fn or(a: u32, b: u32) -> u32 {
+        a | b
+    }
+    #[inline(always)]
+    fn and_not(a: u32, b: u32) -> u32 {
+        a & !b
+    }
+    #[inline(always)]
     fn bits(m: u32) -> u32 {
         m
     }
