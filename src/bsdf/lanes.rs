@@ -193,20 +193,61 @@ fn sin_cos<S: F32x8>(x: S) -> (S, S) {
     (lanes(|i| sc[i].0), lanes(|i| sc[i].1))
 }
 
+/// The numbers of eight BSDFs that [`BsdfLanes`] loads, filled one lane at a time
+/// ([`BsdfSlots::put`]) by a stage that shades its paths one by one.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BsdfSlots {
+    alpha: [f32; 8],
+    alpha_t: [f32; 8],
+    floor: [f32; 8],
+    transparency: [f32; 8],
+    diffuse: [[f32; 8]; 3],
+    specular: [f32; 8],
+    transmission: [f32; 8],
+    f0: [[f32; 8]; 3],
+}
+
+impl BsdfSlots {
+    /// Lane `l` becomes `b`.
+    #[inline(always)]
+    pub fn put(&mut self, l: usize, b: &Bsdf) {
+        let w = &b.weights;
+        self.alpha[l] = b.alpha;
+        self.alpha_t[l] = b.alpha_t;
+        self.floor[l] = b.floor;
+        self.transparency[l] = b.params.transparency;
+        for c in 0..3 {
+            self.diffuse[c][l] = w.diffuse[c];
+            self.f0[c][l] = w.f0[c];
+        }
+        self.specular[l] = w.specular;
+        self.transmission[l] = w.transmission;
+    }
+}
+
 impl<S: F32x8> BsdfLanes<S> {
     /// The lanes of eight BSDFs.
     #[inline(always)]
     pub fn new(b: [&Bsdf; 8]) -> Self {
-        let w = |i: usize| &b[i].weights;
+        let mut slots = BsdfSlots::default();
+        for (l, b) in b.iter().enumerate() {
+            slots.put(l, b);
+        }
+        Self::load(&slots)
+    }
+
+    /// The lanes of the BSDFs in `s`.
+    #[inline(always)]
+    pub fn load(s: &BsdfSlots) -> Self {
         BsdfLanes {
-            alpha: lanes(|i| b[i].alpha),
-            alpha_t: lanes(|i| b[i].alpha_t),
-            floor: lanes(|i| b[i].floor),
-            transparency: lanes(|i| b[i].params.transparency),
-            diffuse: [0, 1, 2].map(|c| lanes(|i| w(i).diffuse[c])),
-            specular: lanes(|i| w(i).specular),
-            transmission: lanes(|i| w(i).transmission),
-            f0: [0, 1, 2].map(|c| lanes(|i| w(i).f0[c])),
+            alpha: S::load(&s.alpha),
+            alpha_t: S::load(&s.alpha_t),
+            floor: S::load(&s.floor),
+            transparency: S::load(&s.transparency),
+            diffuse: s.diffuse.each_ref().map(S::load),
+            specular: S::load(&s.specular),
+            transmission: S::load(&s.transmission),
+            f0: s.f0.each_ref().map(S::load),
         }
     }
 
@@ -275,24 +316,34 @@ impl<S: F32x8> BsdfLanes<S> {
         let pdf_d = p.diffuse.mul(wi[2].mul(S::splat(FRAC_1_PI)));
         let spec_k = S::and(rough, S::or(self.specular.gt(zero), self.floor.gt(zero)));
         let spec_p = S::and(rough, p.specular.gt(zero));
-        let hr = half(self.alpha, wo, wi);
-        let (s1, s2) = kernels_at(self.alpha, wo, wi, &hr);
-        let ps = S::select(hr.ok, pdf_at(self.alpha, wo, &hr), zero);
-        let pdf_r = S::select(spec_p, pdf_d.add(p.specular.mul(ps)), pdf_d);
-        let spec = S::and(spec_k, hr.ok);
+        // Each GGX lobe only where some lane needs it (the others' values are dropped).
+        let (mut s1, mut s2, mut pdf_r) = (zero, zero, pdf_d);
+        let spec_any = S::and(up, S::or(spec_k, spec_p));
+        if S::bits(spec_any) != 0 {
+            let hr = half(self.alpha, wo, wi);
+            let spec = S::and(S::and(up, spec_k), hr.ok);
+            let (k1, k2) = kernels_at(self.alpha, wo, wi, &hr);
+            (s1, s2) = (S::select(spec, k1, zero), S::select(spec, k2, zero));
+            let ps = S::select(hr.ok, pdf_at(self.alpha, wo, &hr), zero);
+            pdf_r = S::select(spec_p, pdf_d.add(p.specular.mul(ps)), pdf_d);
+        }
         // Transmission, with the mirrored wi.
-        let wm = [wi[0], wi[1], wi[2].mul(S::splat(-1.0))];
-        let ht = half(self.alpha_t, wo, wm);
-        let (q, _) = kernels_at(self.alpha_t, wo, wm, &ht);
-        let tran_k = S::and(self.transparency.gt(zero), ht.ok);
         let tran_p = p.transmission.gt(zero);
-        let pt = S::select(ht.ok, pdf_at(self.alpha_t, wo, &ht), zero);
-        let pdf_t = S::select(tran_p, p.transmission.mul(pt), zero);
+        let (mut q, mut pdf_t) = (zero, zero);
+        let tran_any = S::and(down, S::or(self.transparency.gt(zero), tran_p));
+        if S::bits(tran_any) != 0 {
+            let wm = [wi[0], wi[1], wi[2].mul(S::splat(-1.0))];
+            let ht = half(self.alpha_t, wo, wm);
+            let tran_k = S::and(S::and(down, self.transparency.gt(zero)), ht.ok);
+            q = S::select(tran_k, kernels_at(self.alpha_t, wo, wm, &ht).0, zero);
+            let pt = S::select(ht.ok, pdf_at(self.alpha_t, wo, &ht), zero);
+            pdf_t = S::select(tran_p, p.transmission.mul(pt), zero);
+        }
         let k = K4 {
             diffuse: S::select(up, S::splat(FRAC_1_PI), zero),
-            s1: S::select(S::and(up, spec), s1, zero),
-            s2: S::select(S::and(up, spec), s2, zero),
-            q: S::select(S::and(down, tran_k), q, zero),
+            s1,
+            s2,
+            q,
         };
         let pdf = S::select(up, pdf_r, S::select(down, pdf_t, zero));
         (k, pdf)
@@ -368,32 +419,40 @@ impl<S: F32x8> BsdfLanes<S> {
         let dy = S::select(off, r_disk.mul(sin), zero);
         let dz = one.sub(dx.mul(dx).add(dy.mul(dy))).max(zero).sqrt();
         let wi_diffuse = [dx, dy, dz];
-        // ggx::sample_vndf with the lane's width, then the reflection about it.
-        let a = S::select(is_t, self.alpha_t, self.alpha);
-        let vh = normalize([a.mul(wo[0]), a.mul(wo[1]), wo[2]]);
-        let len2 = vh[0].mul(vh[0]).add(vh[1].mul(vh[1]));
-        let has_len = len2.gt(zero);
-        let len = len2.sqrt();
-        let t1 = [
-            S::select(has_len, vh[1].mul(neg).div(len), one),
-            S::select(has_len, vh[0].div(len), zero),
-            S::select(has_len, zero.div(len), zero),
-        ];
-        let t2 = cross(vh, t1);
-        let r = u[0].sqrt();
-        let p1 = r.mul(cos);
-        let sv = S::splat(0.5).mul(one.add(vh[2]));
-        let p2 = one
-            .sub(sv)
-            .mul(one.sub(p1.mul(p1)).max(zero).sqrt())
-            .add(sv.mul(r).mul(sin));
-        let c = one.sub(p1.mul(p1)).sub(p2.mul(p2)).max(zero).sqrt();
-        let nh = [0, 1, 2].map(|k| p1.mul(t1[k]).add(p2.mul(t2[k])).add(c.mul(vh[k])));
-        let h = normalize([a.mul(nh[0]), a.mul(nh[1]), nh[2].max(zero)]);
-        let two_dot = S::splat(2.0).mul(dot(wo, h));
-        let refl = [0, 1, 2].map(|k| two_dot.mul(h[k]).sub(wo[k]));
-        let above = refl[2].gt(zero);
-        let wi_ggx = [refl[0], refl[1], S::select(is_t, refl[2].mul(neg), refl[2])];
+        // ggx::sample_vndf with the lane's width, then the reflection about it (only where
+        // some lane drew a GGX lobe).
+        let delta = S::and_not(smooth, is_d);
+        let ggx = S::and_not(S::and_not(zero.le(zero), is_d), delta);
+        let (wi_ggx, above) = if S::bits(ggx) != 0 {
+            let a = S::select(is_t, self.alpha_t, self.alpha);
+            let vh = normalize([a.mul(wo[0]), a.mul(wo[1]), wo[2]]);
+            let len2 = vh[0].mul(vh[0]).add(vh[1].mul(vh[1]));
+            let has_len = len2.gt(zero);
+            let len = len2.sqrt();
+            let t1 = [
+                S::select(has_len, vh[1].mul(neg).div(len), one),
+                S::select(has_len, vh[0].div(len), zero),
+                S::select(has_len, zero.div(len), zero),
+            ];
+            let t2 = cross(vh, t1);
+            let r = u[0].sqrt();
+            let p1 = r.mul(cos);
+            let sv = S::splat(0.5).mul(one.add(vh[2]));
+            let p2 = one
+                .sub(sv)
+                .mul(one.sub(p1.mul(p1)).max(zero).sqrt())
+                .add(sv.mul(r).mul(sin));
+            let c = one.sub(p1.mul(p1)).sub(p2.mul(p2)).max(zero).sqrt();
+            let nh = [0, 1, 2].map(|k| p1.mul(t1[k]).add(p2.mul(t2[k])).add(c.mul(vh[k])));
+            let h = normalize([a.mul(nh[0]), a.mul(nh[1]), nh[2].max(zero)]);
+            let two_dot = S::splat(2.0).mul(dot(wo, h));
+            let refl = [0, 1, 2].map(|k| two_dot.mul(h[k]).sub(wo[k]));
+            let above = refl[2].gt(zero);
+            let wi_ggx = [refl[0], refl[1], S::select(is_t, refl[2].mul(neg), refl[2])];
+            (wi_ggx, above)
+        } else {
+            ([zero; 3], zero.lt(zero))
+        };
         let wi_rough = select3(is_d, wi_diffuse, wi_ggx);
         let drawn = S::and(S::or(is_d, above), finite3(wi_rough));
         let (k, pdf) = self.eval_parts(p, wo, wi_rough);
@@ -410,8 +469,7 @@ impl<S: F32x8> BsdfLanes<S> {
             S::and(finite(rk.s2), finite(rk.q)),
         );
         // Put together: the delta sample where the surface is smooth and a specular lobe was
-        // chosen, the rough one elsewhere.
-        let delta = S::and_not(smooth, is_d);
+        // chosen (`delta`), the rough one elsewhere.
         let ok_delta = pdf_delta.gt(zero);
         let ok_rough = S::and(S::and(drawn, pdf_ok), rk_ok);
         let ok = S::and(

@@ -306,6 +306,13 @@ impl Shading {
         Some((wi, s))
     }
 
+    /// The lobe-selection probabilities at this point (the BSDF sample's and the light
+    /// samples' densities use them).
+    #[inline]
+    pub fn probabilities(&self) -> &LobeProbabilities {
+        &self.probs
+    }
+
     /// Can a path cross this surface by a smooth pane's straight-through transmission?
     #[inline]
     pub fn can_cross(&self) -> bool {

@@ -97,7 +97,7 @@ pub enum LightGroup {
 }
 
 /// What light selection knows of the receiving point.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LightCtx {
     pub p: Vec3,
     /// Unit geometric normal on the viewer's side.

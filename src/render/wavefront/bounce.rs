@@ -4,14 +4,18 @@
 //! ray), and the first half of next-event estimation that it shares with the camera stage.
 
 use super::batch::{Batch, ShadowReq, Target};
+use super::scatter::Scatter8;
 use super::uniforms;
 use crate::accel::Ray;
+use crate::render::lights::LightCtx;
 use crate::render::nee::light_requests;
 use crate::render::path::{Prev, crosses_pane, emission_weight};
-use crate::render::surface::Shading;
+use crate::render::surface::{Shading, offset_origin};
 use glam::{Vec2, Vec3};
 
-/// One bounce of every live path whose ray has been extended.
+/// One bounce of every live path whose ray has been extended, eight paths at a time: each
+/// path is shaded on its own up to its BSDF sample, the eight samples are drawn together
+/// ([`Scatter8`]), and each path then takes its sample.
 pub fn shade(b: &mut Batch) {
     let (world, s) = (b.world, b.ps);
     let samplers = b.paths.iter().map(|p| &p.sampler);
@@ -21,77 +25,107 @@ pub fn shade(b: &mut Batch) {
     let env = b.world.lights.environment_group();
     let (hits, dead) = (&b.hits, &mut b.dead);
     let n = b.paths.len().min(hits.len());
-    for (i, hit) in hits.iter().enumerate().take(n) {
-        let u = |c: usize| numbers.at(i, c);
-        super::pipeline::texels_ahead(world, hits, i);
-        super::pipeline::environment_ahead(env, n, i, |j, g| {
-            uniforms::group_numbers(|c| numbers.at(j, c), g).1
-        });
-        let path = &mut b.paths[i];
-        let beta = path.walk.beta;
-        let Some(hit) = hit else {
-            let ray = &path.ray;
-            path.l += beta
-                * match path.prev {
-                    Prev::Camera | Prev::Delta => world.lights.escaped_radiance(ray.dir),
-                    Prev::Vertex { ctx, pdf } => world
-                        .lights
-                        .escaped_radiance_mis(ray.dir, Some((&ctx, pdf))),
-                };
-            dead.push(i as u32);
-            continue;
-        };
-        let wo = -path.ray.dir;
-        let sh = Shading::new(world, hit, wo);
-        if sh.le != Vec3::ZERO {
-            path.l += beta * sh.le * emission_weight(world, &sh, path.prev);
-        }
-        // At the depth limit only a pane crossing (not a bounce) may continue the path.
-        let at_limit = path.walk.depth >= s.max_depth;
-        if sh.absorbing || (at_limit && !sh.can_cross()) {
-            dead.push(i as u32);
-            continue;
-        }
-        // Light sampling: the first group's numbers at dimensions d..d+3, the BSDF sample's
-        // at the next four, any other group's after them (all in the stage's lanes); the
-        // shadow rays go into the stage's batch.
-        let (first, u_bsdf) = if !at_limit {
-            path.sampler.skip(3);
-            let first = uniforms::group_numbers(u, 0);
-            (Some(first), [u(3), u(4), u(5), u(6)])
-        } else {
-            (None, [u(0), u(1), u(2), u(3)])
-        };
-        path.sampler.skip(4);
-        if let Some(first) = first {
-            let shadows = &mut b.shadows;
-            path.sampler.skip((uniforms::LATER_GROUP * later) as u32);
-            let later = |g| uniforms::group_numbers(u, g);
-            light_requests(world, &sh, first, later, |light, k| {
-                let bf = beta * sh.bsdf.combine(&k);
-                let target = Target::Path {
-                    index: i as u32,
-                    bf,
-                };
-                shadows.push(ShadowReq { target, light });
+    let mut lanes = Scatter8::default();
+    // Per lane of a group: the light-selection context and the number of Russian roulette.
+    let mut ctx = [LightCtx::default(); 8];
+    let mut u_rr = [0.0f32; 8];
+    for c0 in (0..n).step_by(8) {
+        let c1 = (c0 + 8).min(n);
+        // Lanes whose path ends in this stage, lanes with a BSDF sample to draw, and those
+        // of them at the depth limit.
+        let (mut ended, mut scatter, mut at_limit) = (0u32, 0u32, 0u32);
+        for (i, hit) in hits.iter().enumerate().take(c1).skip(c0) {
+            let l = i - c0;
+            let u = |c: usize| numbers.at(i, c);
+            super::pipeline::texels_ahead(world, hits, i);
+            super::pipeline::environment_ahead(env, n, i, |j, g| {
+                uniforms::group_numbers(|c| numbers.at(j, c), g).1
             });
+            let path = &mut b.paths[i];
+            let beta = path.walk.beta;
+            let Some(hit) = hit else {
+                let ray = &path.ray;
+                path.l += beta
+                    * match path.prev {
+                        Prev::Camera | Prev::Delta => world.lights.escaped_radiance(ray.dir),
+                        Prev::Vertex { ctx, pdf } => world
+                            .lights
+                            .escaped_radiance_mis(ray.dir, Some((&ctx, pdf))),
+                    };
+                ended |= 1 << l;
+                continue;
+            };
+            let wo = -path.ray.dir;
+            let sh = Shading::new(world, hit, wo);
+            if sh.le != Vec3::ZERO {
+                path.l += beta * sh.le * emission_weight(world, &sh, path.prev);
+            }
+            // At the depth limit only a pane crossing (not a bounce) may continue the path.
+            let limit = path.walk.depth >= s.max_depth;
+            if sh.absorbing || (limit && !sh.can_cross()) {
+                ended |= 1 << l;
+                continue;
+            }
+            // Light sampling: the first group's numbers at dimensions d..d+3, the BSDF
+            // sample's at the next four, any other group's after them (all in the stage's
+            // lanes); the shadow rays go into the stage's batch.
+            let (first, u_bsdf) = if !limit {
+                path.sampler.skip(3);
+                let first = uniforms::group_numbers(u, 0);
+                (Some(first), [u(3), u(4), u(5), u(6)])
+            } else {
+                (None, [u(0), u(1), u(2), u(3)])
+            };
+            path.sampler.skip(4);
+            if let Some(first) = first {
+                let shadows = &mut b.shadows;
+                path.sampler.skip((uniforms::LATER_GROUP * later) as u32);
+                let later = |g| uniforms::group_numbers(u, g);
+                light_requests(world, &sh, first, later, |light, k| {
+                    let bf = beta * sh.bsdf.combine(&k);
+                    let target = Target::Path {
+                        index: i as u32,
+                        bf,
+                    };
+                    shadows.push(ShadowReq { target, light });
+                });
+            }
+            // The BSDF sample, drawn below with the group's others.
+            lanes.put(l, &sh, u_bsdf[0], Vec2::new(u_bsdf[1], u_bsdf[2]));
+            ctx[l] = *sh.light_ctx();
+            u_rr[l] = u_bsdf[3];
+            at_limit |= (limit as u32) << l;
+            scatter |= 1 << l;
         }
-        // BSDF sampling.
-        let (u_lobe, u, u_rr) = (u_bsdf[0], Vec2::new(u_bsdf[1], u_bsdf[2]), u_bsdf[3]);
-        let Some((wi, bs)) = sh.sample(u_lobe, u) else {
-            dead.push(i as u32);
-            continue;
-        };
-        if at_limit && !crosses_pane(&bs) {
-            dead.push(i as u32);
-            continue;
+        if scatter != 0 {
+            let drawn = lanes.sample(b.isa);
+            let mut m = scatter;
+            while m != 0 {
+                let l = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let i = c0 + l;
+                let Some((wi, bs)) = drawn.get(l) else {
+                    ended |= 1 << l;
+                    continue;
+                };
+                if at_limit >> l & 1 != 0 && !crosses_pane(&bs) {
+                    ended |= 1 << l;
+                    continue;
+                }
+                let path = &mut b.paths[i];
+                path.prev.after_bounce(&bs, &ctx[l]);
+                if !path.walk.advance(&bs, u_rr[l], s.rr_depth) {
+                    ended |= 1 << l;
+                    continue;
+                }
+                let Some(hit) = &hits[i] else { unreachable!() };
+                path.ray = Ray::new(offset_origin(hit.p, hit.ng, wi), wi, f32::INFINITY);
+                path.skip = hit.prim;
+            }
         }
-        path.prev.after_bounce(&bs, sh.light_ctx());
-        if !path.walk.advance(&bs, u_rr, s.rr_depth) {
-            dead.push(i as u32);
-            continue;
+        while ended != 0 {
+            dead.push((c0 + ended.trailing_zeros() as usize) as u32);
+            ended &= ended - 1;
         }
-        path.ray = Ray::new(sh.spawn(wi), wi, f32::INFINITY);
-        path.skip = hit.prim;
     }
 }

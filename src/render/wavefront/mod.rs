@@ -32,6 +32,7 @@ mod bounce;
 mod camera;
 mod extend;
 mod pipeline;
+mod scatter;
 mod uniforms;
 
 use super::RenderSettings;
