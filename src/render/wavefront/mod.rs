@@ -9,8 +9,9 @@
 //! 3. **shade** (`bounce.rs`): emission found, a light sample and its shadow request, the
 //!    BSDF sample and Russian roulette, for every path that hit something, with the random
 //!    numbers of the whole stage drawn beforehand in SIMD lanes (`uniforms.rs`, every light
-//!    group's included) and the environment sample's entries asked for a few paths ahead
-//!    (`pipeline.rs`);
+//!    group's included), the environment sample's entries asked for a few paths ahead
+//!    (`pipeline.rs`), and the BSDF samples of eight paths drawn together in SIMD lanes
+//!    (`scatter.rs`, over [`crate::bsdf::lanes`]);
 //! 4. **shadow** (`extend.rs`): every shadow request of the stage traced as one batch, and
 //!    the light it lets through accumulated;
 //! 5. **accumulate and compact** (`batch.rs`): finished paths hand their radiance to their
@@ -18,7 +19,8 @@
 //!
 //! One physics, two schedules: every stage calls the scalar tracer's own pieces
 //! ([`Shading`](super::surface::Shading), the BSDF, [`LightSet`](super::lights::LightSet),
-//! [`Walk`](super::path::Walk), the shadow transmittance, the sampler), and consumes each
+//! [`Walk`](super::path::Walk), the shadow transmittance, the sampler), or their lanes, which
+//! give each lane the scalar piece's bits (`bsdf::lanes`), and consumes each
 //! path's random numbers in the same order, so a wavefront sample is the scalar tracer's
 //! sample, bit for bit, whatever the batch. Images are therefore bit-identical for any thread
 //! count, and resuming works as for the scalar tracer. The tests compare both with the
