@@ -3,14 +3,16 @@
 //! queued as a shadow request; the BSDF sample, the MIS state, Russian roulette and the next
 //! ray), and the first half of next-event estimation that it shares with the camera stage.
 
-use super::batch::{Batch, ShadowReq, Target};
+use super::batch::{Batch, PathState, ShadowReq, Target};
 use super::scatter::Scatter8;
 use super::uniforms;
 use crate::accel::Ray;
+use crate::bsdf::BsdfSample;
+use crate::math::simd::Isa;
 use crate::render::lights::LightCtx;
 use crate::render::nee::light_requests;
 use crate::render::path::{Prev, crosses_pane, emission_weight};
-use crate::render::surface::{Shading, offset_origin};
+use crate::render::surface::{Shading, SurfaceHit, offset_origin};
 use glam::{Vec2, Vec3};
 
 /// One bounce of every live path whose ray has been extended, eight paths at a time: each
@@ -26,6 +28,10 @@ pub fn shade(b: &mut Batch) {
     let (hits, dead) = (&b.hits, &mut b.dead);
     let n = b.paths.len().min(hits.len());
     let mut lanes = Scatter8::default();
+    // The lanes where AVX2 runs them; elsewhere each path takes its own sample at once (the
+    // portable lanes are slower than one path at a time: benches/bsdf_lanes.rs, and +6.8 %
+    // render time on the Cornell box). The same bits either way.
+    let simd = b.isa == Isa::Avx2;
     // Per lane of a group: the light-selection context and the number of Russian roulette.
     let mut ctx = [LightCtx::default(); 8];
     let mut u_rr = [0.0f32; 8];
@@ -90,8 +96,22 @@ pub fn shade(b: &mut Batch) {
                     shadows.push(ShadowReq { target, light });
                 });
             }
-            // The BSDF sample, drawn below with the group's others.
-            lanes.put(l, &sh, u_bsdf[0], Vec2::new(u_bsdf[1], u_bsdf[2]));
+            // The BSDF sample: drawn below with the group's others in the lanes, or here.
+            let (u_lobe, u2) = (u_bsdf[0], Vec2::new(u_bsdf[1], u_bsdf[2]));
+            if !simd {
+                let taken = take_sample(
+                    path,
+                    hit,
+                    sh.sample(u_lobe, u2),
+                    limit,
+                    sh.light_ctx(),
+                    u_bsdf[3],
+                    s.rr_depth,
+                );
+                ended |= (!taken as u32) << l;
+                continue;
+            }
+            lanes.put(l, &sh, u_lobe, u2);
             ctx[l] = *sh.light_ctx();
             u_rr[l] = u_bsdf[3];
             at_limit |= (limit as u32) << l;
@@ -104,23 +124,18 @@ pub fn shade(b: &mut Batch) {
                 let l = m.trailing_zeros() as usize;
                 m &= m - 1;
                 let i = c0 + l;
-                let Some((wi, bs)) = drawn.get(l) else {
-                    ended |= 1 << l;
-                    continue;
-                };
-                if at_limit >> l & 1 != 0 && !crosses_pane(&bs) {
-                    ended |= 1 << l;
-                    continue;
-                }
-                let path = &mut b.paths[i];
-                path.prev.after_bounce(&bs, &ctx[l]);
-                if !path.walk.advance(&bs, u_rr[l], s.rr_depth) {
-                    ended |= 1 << l;
-                    continue;
-                }
                 let Some(hit) = &hits[i] else { unreachable!() };
-                path.ray = Ray::new(offset_origin(hit.p, hit.ng, wi), wi, f32::INFINITY);
-                path.skip = hit.prim;
+                let limit = at_limit >> l & 1 != 0;
+                let taken = take_sample(
+                    &mut b.paths[i],
+                    hit,
+                    drawn.get(l),
+                    limit,
+                    &ctx[l],
+                    u_rr[l],
+                    s.rr_depth,
+                );
+                ended |= (!taken as u32) << l;
             }
         }
         while ended != 0 {
@@ -128,4 +143,33 @@ pub fn shade(b: &mut Batch) {
             ended &= ended - 1;
         }
     }
+}
+
+/// A path takes its BSDF sample `sample` (world direction and sample) at `hit`, whose
+/// light-selection context is `ctx`: the MIS state, Russian roulette with `u_rr` and the next
+/// ray. False when the path ends here (no sample, a bounce at the depth limit `at_limit`
+/// where only a pane crossing may continue, or the roulette).
+#[inline(always)]
+fn take_sample(
+    path: &mut PathState,
+    hit: &SurfaceHit,
+    sample: Option<(Vec3, BsdfSample)>,
+    at_limit: bool,
+    ctx: &LightCtx,
+    u_rr: f32,
+    rr_depth: u32,
+) -> bool {
+    let Some((wi, bs)) = sample else {
+        return false;
+    };
+    if at_limit && !crosses_pane(&bs) {
+        return false;
+    }
+    path.prev.after_bounce(&bs, ctx);
+    if !path.walk.advance(&bs, u_rr, rr_depth) {
+        return false;
+    }
+    path.ray = Ray::new(offset_origin(hit.p, hit.ng, wi), wi, f32::INFINITY);
+    path.skip = hit.prim;
+    true
 }
