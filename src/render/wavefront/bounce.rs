@@ -17,7 +17,8 @@ use glam::{Vec2, Vec3};
 
 /// One bounce of every live path whose ray has been extended, eight paths at a time: each
 /// path is shaded on its own up to its BSDF sample, the eight samples are drawn together
-/// ([`Scatter8`]), and each path then takes its sample.
+/// ([`Scatter8`], where AVX2 runs; elsewhere each path draws its own at once), and each path
+/// then takes its sample ([`take_sample`]).
 pub fn shade(b: &mut Batch) {
     let (world, s) = (b.world, b.ps);
     let samplers = b.paths.iter().map(|p| &p.sampler);
