@@ -7,8 +7,9 @@
 //! (IEEE add, multiply, divide and square root; `clamp` and `max` as Rust's for all but
 //! NaN, which the scalar code rejects before it matters; sines and cosines from the same
 //! `f32::sin_cos`, lane by lane), so a lane's numbers are the scalar function's to the last
-//! bit, zeros up to their sign. Where the scalar code branches, the lanes compute both sides
-//! and select. `tests` holds them to that on every instruction set.
+//! bit, zeros up to their sign. Where the scalar code branches, the lanes compute each side
+//! that some lane takes (a GGX lobe, the transmission half of an evaluation only where a
+//! lane needs it) and select. `tests` holds them to that on every instruction set.
 //!
 //! Depends only on [`crate::math`], as the rest of the BSDF does.
 
@@ -98,9 +99,9 @@ fn scale3<S: F32x8>(v: V3<S>, s: S) -> V3<S> {
     v.map(|c| c.mul(s))
 }
 
-/// glam's `normalize`: `v * (1 / |v|)`.
+/// glam's `normalize` lane by lane: `v * (1 / |v|)`.
 #[inline(always)]
-fn normalize<S: F32x8>(v: V3<S>) -> V3<S> {
+pub fn normalize<S: F32x8>(v: V3<S>) -> V3<S> {
     scale3(v, S::splat(1.0).div(dot(v, v).sqrt()))
 }
 

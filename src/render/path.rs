@@ -20,7 +20,7 @@ use crate::render::buffers::{SampleRecord, XSample};
 use crate::render::lights::{LightCtx, power_heuristic};
 use crate::render::nee::light_requests;
 use crate::render::shadow::MAX_PANE_CROSSINGS;
-use crate::render::surface::{Shading, SurfaceHit, offset_origin};
+use crate::render::surface::{Shading, SurfaceHit};
 use crate::render::world::World;
 use glam::Vec3;
 
@@ -295,11 +295,7 @@ pub fn camera_sample(
     let sh = Shading::with_lobe_floor(world, &hit, wo, floor);
     let p = sh.bsdf.params;
     if s.camera_skips_transparent && p.transparency > 0.0 {
-        let behind = Ray::new(
-            offset_origin(hit.p, hit.ng, ray.dir),
-            ray.dir,
-            f32::INFINITY,
-        );
+        let behind = Ray::new(hit.spawn(ray.dir), ray.dir, f32::INFINITY);
         let beauty = radiance(world, s, behind, hit.prim, 1, Prev::Camera, b_sampler);
         return SampleRecord::miss(beauty);
     }
@@ -332,11 +328,7 @@ pub fn camera_sample(
         }
         (x.e, x.s1, x.s2, x.q) = (e, s1, s2, q);
         if want_x && p.transparency > 0.0 {
-            let behind = Ray::new(
-                offset_origin(hit.p, hit.ng, ray.dir),
-                ray.dir,
-                f32::INFINITY,
-            );
+            let behind = Ray::new(hit.spawn(ray.dir), ray.dir, f32::INFINITY);
             x.b = radiance(world, s, behind, hit.prim, 1, Prev::Camera, b_sampler);
         }
         if want_x && s.mirror && !at_limit {

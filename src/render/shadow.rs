@@ -5,7 +5,7 @@
 
 use crate::accel::Ray;
 use crate::render::panes::Panes;
-use crate::render::surface::{Shading, offset_origin};
+use crate::render::surface::Shading;
 use crate::render::world::World;
 use glam::Vec3;
 
@@ -153,7 +153,7 @@ fn pane_by_pane(world: &World, s: &Segment) -> Option<Transmittance> {
         if value.max_element() <= 0.0 {
             return None;
         }
-        o = offset_origin(hit.p, hit.ng, dir);
+        o = hit.spawn(dir);
         if dist.is_finite() {
             remaining = (target - o).dot(dir);
             if remaining <= 0.0 {
@@ -170,6 +170,7 @@ mod tests {
     use super::*;
     use crate::accel::Backend;
     use crate::math::sampler::Sampler;
+    use crate::render::surface::offset_origin;
     use std::path::Path;
 
     /// Bits of a transmittance, to compare results exactly.

@@ -79,6 +79,15 @@ impl SurfaceHit {
     }
 }
 
+impl SurfaceHit {
+    /// Origin for a ray leaving this point in direction `dir` ([`offset_origin`] along the
+    /// geometric normal).
+    #[inline]
+    pub fn spawn(&self, dir: Vec3) -> Vec3 {
+        offset_origin(self.p, self.ng, dir)
+    }
+}
+
 /// Offset a ray origin off a surface along its geometric normal, to the side of `dir`, by a
 /// few ulps (Wächter & Binder 2019, "A Fast and Robust Method for Avoiding
 /// Self-Intersection"): robust at any distance from the origin.
@@ -337,7 +346,7 @@ impl Shading {
     /// Origin for a ray leaving this point in direction `dir`.
     #[inline]
     pub fn spawn(&self, dir: Vec3) -> Vec3 {
-        offset_origin(self.hit.p, self.hit.ng, dir)
+        self.hit.spawn(dir)
     }
 }
 

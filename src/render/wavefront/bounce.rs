@@ -12,7 +12,7 @@ use crate::math::simd::Isa;
 use crate::render::lights::LightCtx;
 use crate::render::nee::light_requests;
 use crate::render::path::{Prev, crosses_pane, emission_weight};
-use crate::render::surface::{Shading, SurfaceHit, offset_origin};
+use crate::render::surface::{Shading, SurfaceHit};
 use glam::{Vec2, Vec3};
 
 /// One bounce of every live path whose ray has been extended, eight paths at a time: each
@@ -170,7 +170,7 @@ fn take_sample(
     if !path.walk.advance(&bs, u_rr, rr_depth) {
         return false;
     }
-    path.ray = Ray::new(offset_origin(hit.p, hit.ng, wi), wi, f32::INFINITY);
+    path.ray = Ray::new(hit.spawn(wi), wi, f32::INFINITY);
     path.skip = hit.prim;
     true
 }

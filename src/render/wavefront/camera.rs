@@ -11,7 +11,7 @@ use crate::render::B_STREAM;
 use crate::render::buffers::SampleRecord;
 use crate::render::nee::light_requests;
 use crate::render::path::{Prev, crosses_pane, first_hit_x};
-use crate::render::surface::{Shading, offset_origin};
+use crate::render::surface::Shading;
 use glam::Vec2;
 
 /// Start samples `s0..s0 + m` of pixels `first..first + n`: camera sample `k` is sample
@@ -77,13 +77,7 @@ pub fn first_hits(b: &mut Batch, first: u32, n: usize, s0: u32, m: u32) {
         let floor = if set.want_x { ps.lobe_floor } else { 0.0 };
         let sh = Shading::with_lobe_floor(world, hit, wo, floor);
         let p = sh.bsdf.params;
-        let behind = || {
-            Ray::new(
-                offset_origin(hit.p, hit.ng, ray.dir),
-                ray.dir,
-                f32::INFINITY,
-            )
-        };
+        let behind = || Ray::new(hit.spawn(ray.dir), ray.dir, f32::INFINITY);
         if ps.camera_skips_transparent && p.transparency > 0.0 {
             b.cams.push(Cam::default());
             let path = PathState::new(

@@ -4,7 +4,7 @@
 //! turns them into world directions and applies the shading-normal policy, lane by lane what
 //! [`Shading::sample`] gives, bit for bit.
 
-use crate::bsdf::lanes::{BsdfLanes, BsdfSlots, Probs, V3};
+use crate::bsdf::lanes::{BsdfLanes, BsdfSlots, Probs, V3, normalize};
 use crate::bsdf::{BsdfSample, Kernels, Lobe};
 use crate::math::simd::{F32x8, Isa, Portable, dot};
 use crate::render::surface::Shading;
@@ -127,8 +127,7 @@ fn sample_lanes<S: F32x8>(s: &Scatter8) -> Scattered {
             .add(ft[c].mul(bs.wi[1]))
             .add(fn_[c].mul(bs.wi[2]))
     });
-    let inv = S::splat(1.0).div(dot(w, w).sqrt());
-    let w = w.map(|c| c.mul(inv));
+    let w = normalize(w);
     // The policy: the geometric side of wi agrees with its shading side.
     let zero = S::splat(0.0);
     let geo = dot(w, v3(&s.ng));
